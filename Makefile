@@ -94,9 +94,10 @@ LIBS := $(PNG_LIBS) -lm
 # V4L2=auto|1|0. Where pkg-config finds libv4l2 for the target (Debian:
 # libv4l-dev; for a cross build the target's multiarch package), the
 # library gets src/io/v4l2.c (include/fxdewarp/v4l2.h), fxd-cam is built
-# and linked with -lv4l2 (so is the shared library), and the tests get
-# test_cam and its fake capture device, a libv4l2 plugin built as
-# $(BUILD)/tests/v4l2fake/fake_capture.so. Without libv4l2 all of that is
+# and linked with -lv4l2 (so is the shared library, and fxdewarp.pc lists
+# it in Libs.private), and the tests get test_cam and its fake capture and
+# output devices, libv4l2 plugins built as $(BUILD)/tests/v4l2fake/
+# fake_capture.so and fake_output.so. Without libv4l2 all of that is
 # simply left out of the build.
 V4L2 ?= auto
 ifeq ($(V4L2),auto)
@@ -105,15 +106,17 @@ endif
 ifeq ($(V4L2),1)
 V4L2_CFLAGS := $(shell $(PKG_CONFIG) --cflags libv4l2)
 V4L2_LIBS := $(shell $(PKG_CONFIG) --libs libv4l2)
-V4L2_FAKE := $(BUILD)/tests/v4l2fake/fake_capture.so
+V4L2_FAKE := $(BUILD)/tests/v4l2fake/fake_capture.so $(BUILD)/tests/v4l2fake/fake_output.so
+V4L2_PC_LIBS := $(V4L2_LIBS)
 $(BUILD)/src/io/v4l2.o: ALL_CFLAGS += $(V4L2_CFLAGS)
 $(BUILD)/bin/fxd-cam $(SHARED_LIB): LIBS += $(V4L2_LIBS)
 # libv4l2 loads plugins from its libdir's libv4l/plugins only (test_cam binds over it)
 V4L2_PLUGIN_DIR := $(shell $(PKG_CONFIG) --variable=libdir libv4l2)/libv4l/plugins
 $(BUILD)/tests/test_cam.o: ALL_CFLAGS += -DFXD_V4L2_PLUGIN_DIR='"$(V4L2_PLUGIN_DIR)"'
+$(BUILD)/tests/test_badinput.o: ALL_CFLAGS += -DFXD_V4L2_PLUGIN_DIR='"$(V4L2_PLUGIN_DIR)"'
 .DEFAULT_GOAL := all
 tests: $(V4L2_FAKE)
-$(V4L2_FAKE): tests/v4l2fake/fake_capture.c
+$(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c99 -D_GNU_SOURCE -fPIC -shared $(WARN) $(V4L2_CFLAGS) $(ARCH_CFLAGS) $(CFLAGS) \
 	  $(LDFLAGS) -o $@ $<
@@ -224,24 +227,45 @@ endif
 # ---- end of OpenCV reference ----------------------------------------------
 
 # ---- Fuzzing (clang + libFuzzer; host only) ------------------------------
-# make fuzz builds every tests/fuzz/fuzz_*.c harness (entry point
-# LLVMFuzzerTestOneInput) with FUZZ_CC and ASan + UBSan into build/fuzz/.
-# make fuzz-run runs each for FUZZ_TIME seconds on build/fuzz/corpus/NAME,
-# seeded from tests/fuzz/seeds/NAME. The library code is compiled once more
-# for it (coverage-instrumented) into build/fuzz/libfxdfuzz.a from
-# FUZZ_LIB_SRC: a harness for another parser adds its sources there.
+# Harnesses: tests/fuzz/fuzz_*.c (entry point LLVMFuzzerTestOneInput;
+# docs/fuzzing.md lists them and what each checks); fuzz_png only where
+# the I/O layer has libpng (PNG above).
+# make fuzz FUZZ_SECONDS=N builds every harness with FUZZ_CC (clang,
+# -fsanitize=fuzzer,address,undefined) into FUZZ_DIR and runs each for N
+# seconds (default 60; 0 only builds) on FUZZ_DIR/corpus/NAME, seeded
+# from tests/fuzz/seeds/NAME and tests/fuzz/regress/NAME, one at a time
+# (tests/fuzz/run.sh): executions per harness and a table at the end. A
+# crash fails it and leaves the input in FUZZ_DIR/NAME-crash-*. FUZZ_FLAGS
+# passes more libFuzzer flags. fuzz-run is the older name (FUZZ_TIME=N).
+# The library code is compiled once more for it (coverage-instrumented)
+# into FUZZ_DIR/libfxdfuzz.a from FUZZ_LIB_SRC: a harness for another
+# parser adds its sources there.
+# Every harness is also linked with $(CC) against the library and
+# tests/fuzz/replay.c (a cmocka main) as $(BUILD)/fuzz-replay/NAME, one of
+# the suites of make check: it replays the seeds and regress inputs.
 FUZZ_CC ?= clang
 FUZZ_TIME ?= 60
-FUZZ_DIR := build/fuzz
+FUZZ_SECONDS ?= $(FUZZ_TIME)
+FUZZ_DIR ?= build/fuzz
+FUZZ_FLAGS ?=
 FUZZ_HARNESS := $(sort $(wildcard tests/fuzz/fuzz_*.c))
+ifneq ($(PNG),1)
+FUZZ_HARNESS := $(filter-out tests/fuzz/fuzz_png.c,$(FUZZ_HARNESS))
+endif
 FUZZ_BINS := $(FUZZ_HARNESS:tests/fuzz/%.c=$(FUZZ_DIR)/%)
 FUZZ_LIB_SRC := $(CORE_SRC) $(MODEL_SRC) src/io/text.c src/io/lensfile.c src/io/opencv_import.c \
-                src/io/calib_csv.c src/io/calib_coeffs.c
+                src/io/calib_csv.c src/io/calib_coeffs.c tools/common/ptz.c \
+                src/io/pnm.c src/io/png.c src/io/host_image.c src/io/y4m.c src/io/file.c
 FUZZ_LIB_OBJ := $(FUZZ_LIB_SRC:%.c=$(FUZZ_DIR)/obj/%.o)
 FUZZ_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -Isrc -g -O1 \
-               -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined
-.PHONY: fuzz fuzz-run
-fuzz: $(FUZZ_BINS)
+               -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+               $(PNG_CFLAGS)
+.PHONY: fuzz fuzz-build fuzz-run
+fuzz: fuzz-build
+	@FUZZ_SECONDS="$(FUZZ_SECONDS)" FUZZ_DIR="$(FUZZ_DIR)" FUZZ_FLAGS="$(FUZZ_FLAGS)" \
+	  sh tests/fuzz/run.sh $(FUZZ_BINS)
+fuzz-run: fuzz
+fuzz-build: $(FUZZ_BINS)
 $(FUZZ_DIR)/obj/src/core/remap_avx2.o: FUZZ_FILE_CFLAGS = $(if $(filter x86_64-% amd64-%,$(shell $(FUZZ_CC) -dumpmachine 2>/dev/null)),-mavx2)
 $(FUZZ_DIR)/obj/%.o: %.c $(wildcard include/fxdewarp/*.h src/*/*.h)
 	@mkdir -p $(dir $@)
@@ -249,15 +273,23 @@ $(FUZZ_DIR)/obj/%.o: %.c $(wildcard include/fxdewarp/*.h src/*/*.h)
 $(FUZZ_DIR)/libfxdfuzz.a: $(FUZZ_LIB_OBJ)
 	rm -f $@
 	ar rcs $@ $^
-$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DIR)/libfxdfuzz.a
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $< $(FUZZ_DIR)/libfxdfuzz.a -lm -o $@
-fuzz-run: fuzz
-	@for b in $(FUZZ_BINS); do n=$$(basename $$b); mkdir -p $(FUZZ_DIR)/corpus/$$n; \
-	  s=; [ -d tests/fuzz/seeds/$$n ] && s=tests/fuzz/seeds/$$n; \
-	  echo "== $$n, $(FUZZ_TIME) s"; \
-	  $$b -max_total_time=$(FUZZ_TIME) -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/$$n- \
-	    $(FUZZ_DIR)/corpus/$$n $$s || exit 1; \
-	done
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mapfix.h $(FUZZ_DIR)/libfxdfuzz.a
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $< $(FUZZ_DIR)/libfxdfuzz.a $(PNG_LIBS) -lm -o $@
+# The replay suites (host and cross builds, SANITIZE=1 too).
+FUZZ_REPLAY := $(FUZZ_HARNESS:tests/fuzz/%.c=$(BUILD)/fuzz-replay/%)
+TESTS += $(FUZZ_REPLAY)
+tests: $(FUZZ_REPLAY)
+$(FUZZ_REPLAY:%=%.o): $(BUILD)/fuzz-replay/%.o: tests/fuzz/%.c tests/fuzz/fuzz_mapfix.h \
+                      $(wildcard include/fxdewarp/*.h tools/common/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(PNG_CFLAGS) -c $< -o $@
+$(FUZZ_REPLAY:%=%-main.o): $(BUILD)/fuzz-replay/%-main.o: tests/fuzz/replay.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -DFXD_FUZZ_NAME='"$*"' -c $< -o $@
+$(FUZZ_REPLAY): $(BUILD)/fuzz-replay/%: $(BUILD)/fuzz-replay/%.o $(BUILD)/fuzz-replay/%-main.o \
+                $(TOOL_COMMON_OBJ) $(STATIC_LIB)
+	$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $@-main.o $(TOOL_COMMON_OBJ) $(STATIC_LIB) \
+	  $(CMOCKA_LIBS) $(LIBS) -lpthread
 # ---- end of fuzzing ---------------------------------------------------------
 
 # Installs cmocka when missing (as root), or prints the command to run.
@@ -273,6 +305,57 @@ check: check-deps
 check-run: all
 	@FXD_BIN=$(BUILD)/bin FXD_RUNNER="$(RUNNER)" RUNNER="$(RUNNER)" \
 	  sh scripts/run-tests.sh $(TESTS)
+
+# ---- valgrind and soak (host only) -------------------------------------------
+# make check-valgrind: the normal build (not SANITIZE: memcheck and ASan
+# exclude each other), then valgrind memcheck ($(VALGRIND)) over
+#  - the end-to-end suites VALGRIND_E2E, run natively with every tool they
+#    start wrapped in $(VALGRIND) (FXD_TOOL_WRAPPER, tests/common/run.h).
+#    For test_cam that is inside its unshare -m / mount --bind, so fxd-cam
+#    and the fake libv4l2 plugin it loads are checked as well;
+#  - every other suite, itself under $(VALGRIND), except VALGRIND_SKIP: the
+#    long numeric suites (many minutes under memcheck; fxd-calib and
+#    fxd-map detect run their code in the end-to-end suites) and
+#    test_killsafe (it SIGKILLs its tools on purpose).
+# Each process logs to $(BUILD)/valgrind/PID.log; a non-empty log (a
+# memcheck error, a definite or indirect leak) fails the target and is
+# printed, even where a test only checks that a tool failed.
+# make soak: scripts/soak.sh, 100000 frames through fxd-apply's Y4M stream
+# path with its memory use sampled (SOAK_FRAMES=N to change; not a test).
+VALGRIND ?= valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect --track-fds=no -q
+VALGRIND_E2E := test_tools test_calib_tool test_cam test_badinput
+VALGRIND_SKIP := test_calib test_circle test_lens_opencv test_killsafe
+SOAK_FRAMES ?= 100000
+.PHONY: check-valgrind check-valgrind-run soak
+ifeq ($(CROSS_COMPILE),)
+check-valgrind: check-deps
+	@CC="$(CC)" sh scripts/ensure-deps.sh valgrind
+	@$(MAKE) --no-print-directory check-valgrind-run
+
+check-valgrind-run: all
+	@vgdir=$(abspath $(BUILD))/valgrind; rm -rf "$$vgdir"; mkdir -p "$$vgdir"; \
+	vg="$(VALGRIND) --log-file=$$vgdir/%p.log"; pass=0; fail=0; failed=""; \
+	for t in $(TESTS); do n=$${t##*/}; \
+	  case " $(VALGRIND_SKIP) " in *" $$n "*) echo "== $$t: not under valgrind"; continue ;; esac; \
+	  case " $(VALGRIND_E2E) " in \
+	    *" $$n "*) echo "== $$t (tools under valgrind)"; \
+	      FXD_BIN=$(BUILD)/bin FXD_TOOL_WRAPPER="$$vg" $$t ;; \
+	    *) echo "== $$t (under valgrind)"; FXD_BIN=$(BUILD)/bin $$vg $$t ;; \
+	  esac && pass=$$((pass + 1)) || { fail=$$((fail + 1)); failed="$$failed $$n"; }; \
+	done; \
+	for f in "$$vgdir"/*.log; do \
+	  if [ -s "$$f" ]; then echo "== valgrind report $$f:"; cat "$$f"; \
+	    fail=$$((fail + 1)); failed="$$failed $${f##*/}"; fi; \
+	done; \
+	echo "valgrind: $$pass suites passed, $$fail failed (suites or reports)$${failed:+:$$failed}"; \
+	[ "$$fail" = 0 ]
+
+soak: $(BUILD)/bin/fxd-map $(BUILD)/bin/fxd-apply
+	@FXD_BIN=$(BUILD)/bin SOAK_FRAMES=$(SOAK_FRAMES) sh scripts/soak.sh
+else
+check-valgrind soak:
+	@echo "make $@ runs on the host (valgrind and /proc of the tool's own process)" >&2; exit 1
+endif
 
 demo: tools
 	@FXD_BIN=$(BUILD)/bin RUNNER="$(RUNNER)" sh scripts/demo.sh out/demo
@@ -300,7 +383,7 @@ PCFILE := $(BUILD)/fxdewarp.pc
 $(PCFILE): FORCE
 	@mkdir -p $(dir $@)
 	printf 'prefix=%s\nexec_prefix=$${prefix}\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fxdewarp\nDescription: Fixed-point fisheye dewarp\nVersion: %s\nLibs: -L$${libdir} -lfxdewarp\nLibs.private: %s -lm\nCflags: -I$${includedir}\n' \
-	  "$(PREFIX)" "$(VERSION)" "$(PNG_LIBS)" > $@
+	  "$(PREFIX)" "$(VERSION)" "$(strip $(PNG_LIBS) $(V4L2_PC_LIBS))" > $@
 
 install: lib tools $(PCFILE)
 	install -d $(DESTDIR)$(PREFIX)/include/fxdewarp $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
@@ -320,6 +403,9 @@ uninstall:
 clean:
 	rm -rf build out
 
+# FORCE is phony: under the bare .SECONDARY below, a missing plain FORCE
+# file would not make fxdewarp.pc be written again (PREFIX, libraries).
+.PHONY: FORCE
 FORCE:
 .SECONDARY:
 include mk/firmware.mk

@@ -7,6 +7,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 make --no-print-directory -s install PREFIX=/usr DESTDIR="$tmp/root" >/dev/null
 pc="$tmp/root/usr/lib/pkgconfig"
+# With PREFIX=/usr the .pc names /usr/include and /usr/lib, which pkg-config
+# drops as system directories before prefixing the sysroot: keep them.
+export PKG_CONFIG_ALLOW_SYSTEM_CFLAGS=1 PKG_CONFIG_ALLOW_SYSTEM_LIBS=1
 cat > "$tmp/t.c" <<'C'
 #include <stdio.h>
 #include <string.h>

@@ -84,6 +84,30 @@ gen mesh-s24-f8-mpeg2.fxdmap "mesh, s24 vertices, F=8, s=4 (16-px grid, r=1), C4
 gen mesh-s16-f7-paldv.fxdmap "mesh, s16 vertices, F=7, s=5 (32-px grid, r=2), C420paldv; 63x47 from 96x72, lens off-centre" \
     $L2 --out 63x47 --hfov 150 --kind mesh --frac 7 --mesh-step 5 --format s16 --chroma paldv
 
+# Tile plans (docs/mapfile.md, "Tile plans"): maps with a plan are also
+# remapped tile by tile, each tile from a buffer of its source rectangle,
+# and must give the same digests. Edge tiles are smaller (35 = 4 x 8 + 3).
+gen coord-u16-f5-jpeg-tiles.fxdmap "coord u16, F=5, C420jpeg, with a tile plan of 8x6 output tiles (4x3 chroma)" \
+    $L1 --out 35x25 --hfov 160 --kind coord --frac 5 --format u16 --chroma jpeg --tile-plan 8x6
+gen weights-f7-tiles.fxdmap "stored weights, F=7, no chroma, with a tile plan of 5x3 output tiles" \
+    $L5 --out 23x17 --hfov 160 --kind weights --frac 7 --tile-plan 5x3
+gen mesh-s24-f8-mpeg2-tiles.fxdmap "mesh, s24 vertices, F=8, s=4, C420mpeg2, with a tile plan of 16x8 output tiles" \
+    $L3 --out 67x45 --hfov 160 --kind mesh --frac 8 --mesh-step 4 --format s24 --chroma mpeg2 --tile-plan 16x8
+
+# Packed 4:2:2 (YUYV, UYVY; docs/mapfile.md, "4:2:2 chroma"): a plane 2
+# chroma section of ceil(W/2) x H entries. Odd output widths (41, 27, 67)
+# end rows on an unpaired Y; dense kinds and both vertex formats.
+gen coord-u16-f8-422.fxdmap "coord, u16 entries, F=8, 4:2:2 chroma (plane 2); 41x22 from 96x72, lens off-centre" \
+    $L2 --out 41x22 --hfov 160 --kind coord --frac 8 --format u16 --chroma 422
+gen coord-u24-f8-422.fxdmap "coord, u24 entries, F=8, 4:2:2 chroma; 38x21 from 300x225" \
+    $L3 --out 38x21 --hfov 160 --kind coord --frac 8 --format u24 --chroma 422
+gen weights-f5-422.fxdmap "stored weights, F=5 (n=10), 4:2:2 chroma; 27x19 from 96x72" \
+    $L4 --out 27x19 --hfov 150 --kind weights --frac 5 --chroma 422
+gen mesh-s16-f6-422.fxdmap "mesh, s16 vertices, F=6, s=2, 4:2:2 chroma; 36x25 from 96x72" \
+    $L1 --out 36x25 --hfov 160 --kind mesh --frac 6 --mesh-step 2 --format s16 --chroma 422
+gen mesh-s24-f8-422.fxdmap "mesh, s24 vertices, F=8, s=4, 4:2:2 chroma; 67x45 from 300x225" \
+    $L3 --out 67x45 --hfov 160 --kind mesh --frac 8 --mesh-step 4 --format s24 --chroma 422
+
 # ---- The worked example of docs/mapfile.md, from its hex dump (which
 # tests/test_mapfile.c checks against the writer)
 awk 'function h(c) { return index("0123456789ABCDEF", toupper(c)) - 1 }
@@ -110,11 +134,14 @@ fill=90,195,60,129
 checked=0
 for m in "$out"/*.fxdmap; do
   n=$(basename "$m" .fxdmap)
-  for kind in ppm:rgb24 y4m:i420; do
+  for kind in ppm:rgb24 y4m:i420 yuyv:yuyv uyvy:uyvy; do
     ext=${kind%%:*} fmt=${kind#*:}
     in="$tmp/dump/in-$n.scene.$ext" want="$tmp/dump/out-$n.scene.$fmt.raw"
     [ -e "$in" ] || continue
-    run "$bin/fxd-apply" -q -m "$m" -i "$in" --fill $fill -o "$tmp/x.$ext"
+    raw=
+    case $ext in yuyv|uyvy) raw="--src-format $ext" ;; esac # raw packed 4:2:2 frames
+    # shellcheck disable=SC2086 # $raw is empty or two words
+    run "$bin/fxd-apply" -q -m "$m" -i "$in" $raw --fill $fill -o "$tmp/x.$ext"
     tail -c "$(wc -c < "$want")" "$tmp/x.$ext" | cmp -s - "$want" ||
       { echo "make-golden: fxd-apply disagrees with test_golden on $n $fmt" >&2; exit 1; }
     checked=$((checked + 1))
@@ -148,8 +175,10 @@ EOF
   cat <<'EOF'
 
 Every output is computed with the fill value 90, 195, 60, 129 (gray: 90;
-RGB: 90, 195, 60; RGBA: 90, 195, 60, 129; NV12/I420: Y 90, U 195, V 60), so
-invalid pixels are visible in the digests. The inputs (the scene converted
+RGB: 90, 195, 60; RGBA: 90, 195, 60, 129; NV12/I420/YUYV/UYVY: Y 90, U 195,
+V 60), so invalid pixels are visible in the digests. With an odd output
+width, a packed 4:2:2 row's unpaired last Y (left as it was by the core)
+holds the fill Y, as `fxd-apply --src-format` writes it. The inputs (the scene converted
 to each pixel format, and the xorshift32 noise) are made by integer code in
 `tests/test_golden.c`, as docs/golden.md specifies.
 

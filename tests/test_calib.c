@@ -647,7 +647,7 @@ static double map_diff(const uint8_t *a, size_t alen, const uint8_t *b, size_t b
 }
 
 /* The recovered lens through the lens file (write, parse). */
-static void lens_roundtrip(const fxd_lens *in, fxd_lens *out, const char *text)
+static void lens_roundtrip(const fxd_lens *in, fxd_lens *out, const char *text, int model)
 {
     fxd_lens_provenance prov, p2;
     fxd_text_error te;
@@ -659,11 +659,13 @@ static void lens_roundtrip(const fxd_lens *in, fxd_lens *out, const char *text)
     assert_int_equal(fxd_lensfile_parse(t, len, out, &p2, &te), FXD_OK);
     assert_int_equal(p2.source, FXD_LENS_CALIBRATED);
     assert_int_equal(out->proj, FXD_PROJ_ORTHOGRAPHIC);
-    assert_int_equal(out->dist.model, FXD_DIST_LI_LI);
+    assert_int_equal(out->dist.model, model);
     free(t);
 }
 
-static void recover_lens(double f, const fxd_lens *truth, double dscale, int method, fxd_lens *out,
+/* Calibrate photo 1 of the field, exact, from the photos of `truth` (a
+ * lens) or of `cam` (the FDDLT model of calib_synth.h), and export it. */
+static void recover_lens(double f, const fxd_lens *truth, const cs_cam *cam, int method, fxd_lens *out,
                          fxd_calib_lens_fit *fit, double *field)
 {
     cs_rng rng = { 21 };
@@ -677,12 +679,10 @@ static void recover_lens(double f, const fxd_lens *truth, double dscale, int met
     char prov[128];
     cs_field(&rng, X);
     cs_stations(c, f, 1000);
-    if (truth) {
+    if (truth)
         lens_points(truth, &c[0], X, p, NULL, 0);
-    } else {
-        cs_distort(&c[0], dscale);
-        make_points(&c[0], X, p, NULL, 0);
-    }
+    else
+        make_points(cam, X, p, NULL, 0);
     assert_int_equal(fxd_calib_solve(p, CS_POINTS, f, (fxd_calib_method)method, NULL, &r, NULL, &e), FXD_OK);
     o.pitch = PITCH;
     o.width = 6000;
@@ -694,7 +694,62 @@ static void recover_lens(double f, const fxd_lens *truth, double dscale, int met
     assert_int_equal(fxd_calib_to_lens(&r.c, &o, &L, fit, &e), FXD_OK);
     snprintf(prov, sizeof prov, "fxd-calib %s n=%zu rms=%.3gmm", fxd_calib_method_name((fxd_calib_method)method),
              r.n, r.rms);
-    lens_roundtrip(&L, out, prov);
+    lens_roundtrip(&L, out, prov, method == FXD_CALIB_FDDLT_PHOTO ? FXD_DIST_LI_LI : FXD_DIST_LI_LI_TANGENT);
+}
+
+/* The camera of calib_synth.h as an orthographic lens with li-li-tangent
+ * distortion (cs_tangent_coeffs), 120 degrees. */
+static void true_tangent_lens(fxd_lens *L, const cs_cam *c)
+{
+    double co[10];
+    fxd_distortion d;
+    cs_tangent_coeffs(c, co);
+    assert_int_equal(fxd_lens_init_intrinsics(L, FXD_PROJ_ORTHOGRAPHIC, 6000, 4000, c->f / PITCH,
+                                              c->f / PITCH, 2999.5, 1999.5, 0, 120 * DEG), FXD_OK);
+    assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, co, 10), FXD_OK);
+    assert_int_equal(fxd_lens_set_distortion(L, &d, NULL), FXD_OK);
+}
+
+/* The li-li-tangent lens is the generator's model: its projection of the
+ * generator's rays is the generator's photo point (and back), for the
+ * suites' distortion with the principal point on and off the centre and
+ * principal distances that differ from f. */
+static void test_tangent_lens_is_the_model(void **state)
+{
+    cs_rng rng = { 17 };
+    double X[CS_POINTS][3], worst = 0, worst_ray = 0;
+    cs_cam c[2];
+    fxd_lens L;
+    int k, i;
+    (void)state;
+    cs_field(&rng, X);
+    for (k = 0; k < 3; k++) {
+        cs_stations(c, k == 2 ? 16 : 7.5, 1000);
+        cs_distort(&c[0], 1);
+        if (k >= 1) {
+            c[0].x0 = 0.3;
+            c[0].z0 = -0.15;
+        }
+        if (k == 2) {
+            c[0].cx = 16.04;
+            c[0].cz = 15.97;
+        }
+        true_tangent_lens(&L, &c[0]);
+        for (i = 0; i < CS_POINTS; i++) {
+            double r[3], xp, zp, sx, sy, back[3], n;
+            cs_ray(&c[0], X[i], r);
+            assert_true(cs_photo_of_ray(&c[0], r, &xp, &zp));
+            assert_true(fxd_lens_project(&L, r, &sx, &sy));
+            worst = fmax(worst, hypot(sx - (2999.5 + xp / PITCH), sy - (1999.5 + zp / PITCH)));
+            assert_true(fxd_lens_unproject(&L, sx, sy, back));
+            n = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+            worst_ray = fmax(worst_ray, fabs(back[0] - r[0] / n) + fabs(back[1] - r[1] / n) +
+                                            fabs(back[2] - r[2] / n));
+        }
+    }
+    print_message("li-li-tangent lens vs the generator's FDDLT photos: worst %.2g px, rays back to %.2g\n",
+                  worst, worst_ray);
+    assert_true(worst < 1e-9 && worst_ray < 1e-12);
 }
 
 /* The true FDDLT model as a coordinate function: view ray -> camera -> photo -> pixel. */
@@ -734,66 +789,68 @@ static void test_lens_export(void **state)
     double d, field;
     cs_cam c[2];
     model_view mv;
+    int k;
     (void)state;
     /* a view over the calibrated field: 90 deg across, 51 deg to the corners */
     assert_int_equal(fxd_view_init_perspective_hfov(&view, 640, 480, 90 * DEG), FXD_OK);
 
-    /* 1: FDDLT-photo from a distorted orthographic lens: the lens comes back */
+    /* 1: FDDLT-photo from a distorted orthographic li-li lens: the lens comes back */
     true_lens(&Lt, 7.5, 1);
-    recover_lens(7.5, &Lt, 0, FXD_CALIB_FDDLT_PHOTO, &Lr, &fit, &field);
+    recover_lens(7.5, &Lt, NULL, FXD_CALIB_FDDLT_PHOTO, &Lr, &fit, &field);
     assert_true(fit.max_px < 1e-6);
     assert_int_equal(fxd_mapgen_lens(&Lt, &view, &mo, &ma, &la), FXD_OK);
     assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
     d = map_diff(ma, la, mb, lb, &mis, &valid);
-    print_message("FDDLT-photo lens vs true lens: %u px compared, worst %.4f px, fit %.2g px\n", valid, d,
-                  fit.max_px);
+    print_message("FDDLT-photo lens vs true li-li lens: %u px compared, worst %.4f px, fit %.2g px\n", valid,
+                  d, fit.max_px);
     assert_true(d <= 0.1 && mis == 0 && valid == 640u * 480u);
     free(ma);
     free(mb);
 
     /* 2: FDLT from an undistorted orthographic lens */
     true_lens(&Lt, 16, 0);
-    recover_lens(16, &Lt, 0, FXD_CALIB_FDLT, &Lr, &fit, &field);
+    recover_lens(16, &Lt, NULL, FXD_CALIB_FDLT, &Lr, &fit, &field);
     assert_int_equal(fxd_mapgen_lens(&Lt, &view, &mo, &ma, &la), FXD_OK);
     assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
     d = map_diff(ma, la, mb, lb, &mis, &valid);
-    print_message("FDLT lens vs true lens (16 mm): %u px compared, worst %.4f px\n", valid, d);
-    assert_true(d <= 0.1 && mis == 0 && valid > 0);
+    print_message("FDLT lens vs true lens (16 mm): %u px compared, worst %.4f px, fit %.2g px\n", valid, d,
+                  fit.max_px);
+    assert_true(d <= 0.1 && mis == 0 && valid > 0 && fit.max_px < 1e-6);
     free(ma);
     free(mb);
 
-    /* 3: the paper's FDDLT from its own model, mild distortion: the li-li
-     * lens fits the tangent-plane correction within 0.1 px */
-    cs_stations(c, 7.5, 1000);
-    cs_distort(&c[0], 0.025);
-    recover_lens(7.5, NULL, 0.025, FXD_CALIB_FDDLT, &Lr, &fit, &field);
-    mv.cam = &c[0];
-    mv.view = &view;
-    mv.tx = fit.turn_x;
-    mv.ty = fit.turn_y;
-    assert_int_equal(fxd_mapgen_build(640, 480, 6000, 4000, model_coord, &mv, &mo, &ma, &la), FXD_OK);
-    assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
-    d = map_diff(ma, la, mb, lb, &mis, &valid);
-    print_message("FDDLT (tangent) lens vs its model, distortion x0.025: worst %.4f px, fit %.3f px, "
-                  "turn %.2g %.2g deg\n", d, fit.max_px, fit.turn_x / DEG, fit.turn_y / DEG);
-    assert_true(d <= 0.1 && mis == 0);
-    free(ma);
-    free(mb);
-
-    /* 4: ... and with the suites' full distortion it cannot: the fit says
-     * so, and says it right */
-    cs_distort(&c[0], 1);
-    recover_lens(7.5, NULL, 1, FXD_CALIB_FDDLT, &Lr, &fit, &field);
-    mv.tx = fit.turn_x;
-    mv.ty = fit.turn_y;
-    assert_int_equal(fxd_mapgen_build(640, 480, 6000, 4000, model_coord, &mv, &mo, &ma, &la), FXD_OK);
-    assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
-    d = map_diff(ma, la, mb, lb, &mis, &valid);
-    print_message("FDDLT (tangent) lens vs its model, full distortion: worst %.3f px over the view, "
-                  "fit %.3f px over the field (%.0f deg)\n", d, fit.max_px, field / DEG);
-    assert_true(d > 0.1 && d <= fit.max_px + 0.01);
-    free(ma);
-    free(mb);
+    /* 3: the paper's FDDLT from its own model (calib_synth.h: the
+     * correction on the tangent plane), the suites' full distortion, the
+     * principal point on the centre and 0.3 mm off it: the li-li-tangent
+     * lens is the calibration, against the model's own coordinate function
+     * and against the true li-li-tangent lens */
+    for (k = 0; k < 2; k++) {
+        double d2;
+        unsigned mis2, valid2;
+        cs_stations(c, 7.5, 1000);
+        cs_distort(&c[0], 1);
+        c[0].x0 = k ? 0.3 : 0;
+        c[0].z0 = k ? -0.15 : 0;
+        recover_lens(7.5, NULL, &c[0], FXD_CALIB_FDDLT, &Lr, &fit, &field);
+        assert_true(fit.max_px < 1e-6 && fit.turn_x == 0 && fit.turn_y == 0);
+        mv.cam = &c[0];
+        mv.view = &view;
+        mv.tx = mv.ty = 0;
+        assert_int_equal(fxd_mapgen_build(640, 480, 6000, 4000, model_coord, &mv, &mo, &ma, &la), FXD_OK);
+        assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
+        d = map_diff(ma, la, mb, lb, &mis, &valid);
+        free(ma);
+        true_tangent_lens(&Lt, &c[0]);
+        assert_int_equal(fxd_mapgen_lens(&Lt, &view, &mo, &ma, &la), FXD_OK);
+        d2 = map_diff(ma, la, mb, lb, &mis2, &valid2);
+        print_message("FDDLT lens (li-li-tangent, principal point %.2f,%.2f mm) vs its model: %u px, worst "
+                      "%.4f px; vs the true lens: worst %.4f px; fit %.2g px over the field (%.0f deg)\n",
+                      c[0].x0, c[0].z0, valid, d, d2, fit.max_px, field / DEG);
+        assert_true(d <= 0.1 && mis == 0 && valid == 640u * 480u);
+        assert_true(d2 <= 0.1 && mis2 == 0 && valid2 == 640u * 480u);
+        free(ma);
+        free(mb);
+    }
 }
 
 /* Noisy photos (0.01 mm, 1.7 px) through a distorted lens, FDDLT-photo:
@@ -883,6 +940,36 @@ static void test_lens_export_noisy(void **state)
                   "over an 80 deg view\n", r.rms, fit.max_px, d);
     assert_true(mis == 0 && valid == 640u * 480u);
     assert_true(fit.max_px < 1.0 && d < 6.0);
+    free(ma);
+    free(mb);
+
+    /* the paper's FDDLT on noisy photos of its own model: K is not f I,
+     * and the li-li-tangent lens is still the calibration itself */
+    cs_distort(&c[0], 1);
+    make_points(&c[0], X, p, &nrng, 0.01);
+    assert_int_equal(fxd_calib_solve(p, CS_POINTS, 7.5, FXD_CALIB_FDDLT, NULL, &r, NULL, &e), FXD_OK);
+    assert_int_equal(fxd_calib_camera_from(&r.c, &cam), FXD_OK);
+    o.fov = 2 * (ceil(r.field_max / DEG) + 1) * DEG;
+    assert_int_equal(fxd_calib_to_lens(&r.c, &o, &Lr, &fit, &e), FXD_OK);
+    assert_int_equal(Lr.dist.model, FXD_DIST_LI_LI_TANGENT);
+    assert_int_equal(Lr.dist.n, 10);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            double s1 = 0;
+            for (k = 0; k < 3; k++)
+                s1 += c[0].R[i * 3 + k] * cam.R[j * 3 + k]; /* R_true R^T */
+            oc.M[i * 3 + j] = s1;
+        }
+    true_tangent_lens(&Lt, &c[0]);
+    assert_int_equal(fxd_mapgen_build(640, 480, 6000, 4000, oriented_coord, &oc, &mo, &ma, &la), FXD_OK);
+    assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
+    d = map_diff(ma, la, mb, lb, &mis, &valid);
+    print_message("noisy photos, FDDLT: rms %.4f mm, K/f = [%.5f %.2g %.5f; 0 %.5f %.5f]; the lens "
+                  "follows the calibration to %.2g px; the calibrated lens and orientation vs the "
+                  "truth: worst %.2f px over an 80 deg view\n", r.rms, cam.cx / 7.5, cam.skew / 7.5,
+                  cam.x0 / 7.5, cam.cz / 7.5, cam.z0 / 7.5, fit.max_px, d);
+    assert_true(mis == 0 && valid == 640u * 480u);
+    assert_true(fit.max_px < 1e-6 && fit.turn_x == 0 && fit.turn_y == 0 && d < 6.0);
     free(ma);
     free(mb);
 }
@@ -1308,6 +1395,7 @@ int main(void)
         cmocka_unit_test(test_table1),
         cmocka_unit_test(test_table1_lens),
         cmocka_unit_test(test_intersect),
+        cmocka_unit_test(test_tangent_lens_is_the_model),
         cmocka_unit_test(test_lens_export),
         cmocka_unit_test(test_lens_export_noisy),
         cmocka_unit_test(test_plane),

@@ -40,6 +40,8 @@
 #define DEG (M_PI / 180)
 #define PITCH 0.006
 
+#define ASSERT_NEAR_TOOL(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+
 static tr_env g_env;
 #define g_dir (g_env.dir)
 #define g_bin (g_env.bin)
@@ -327,6 +329,24 @@ static void test_intersect_tool(void **state)
     assert_true(err_has("p1.csv: line 3: expected 'key: value'"));
 }
 
+/* Largest difference (px, per coordinate) of two dense 320 x 240 U24
+ * maps, every pixel valid in both. */
+static double map_worst(const uint8_t *ma, size_t la, const uint8_t *mb, size_t lb)
+{
+    fxd_map A, B;
+    double worst = 0;
+    size_t i;
+    assert_int_equal(fxd_map_open(&A, ma, la), FXD_OK);
+    assert_int_equal(fxd_map_open(&B, mb, lb), FXD_OK);
+    for (i = 0; i < 320u * 240u * 6; i += 3) {
+        const uint8_t *pa = A.full.entries + i, *pb = B.full.entries + i;
+        double va = pa[0] | pa[1] << 8 | pa[2] << 16, vb = pb[0] | pb[1] << 8 | pb[2] << 16;
+        assert_true(va != 0xFFFFFF && vb != 0xFFFFFF); /* every pixel valid in both */
+        worst = fmax(worst, fabs(va - vb) / 256);
+    }
+    return worst;
+}
+
 /* Photos through an orthographic lens with li-li distortion: --method
  * fddlt-photo writes that lens back; its map matches the true lens's. */
 static void test_lens_out(void **state)
@@ -344,7 +364,6 @@ static void test_lens_out(void **state)
     fxd_mapgen_opts mo = fxd_mapgen_opts_default();
     uint8_t *ma = NULL, *mb = NULL;
     size_t la, lb;
-    fxd_map A, B;
     (void)state;
     NEED_BIN();
     cs_field(&rng, g_X);
@@ -381,22 +400,97 @@ static void test_lens_out(void **state)
     assert_int_equal(fxd_view_init_perspective_hfov(&view, 320, 240, 80 * DEG), FXD_OK);
     assert_int_equal(fxd_mapgen_lens(&Lt, &view, &mo, &ma, &la), FXD_OK);
     assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
-    assert_int_equal(fxd_map_open(&A, ma, la), FXD_OK);
-    assert_int_equal(fxd_map_open(&B, mb, lb), FXD_OK);
-    for (i = 0; i < 320u * 240u * 6; i += 3) {
-        const uint8_t *pa = A.full.entries + i, *pb = B.full.entries + i;
-        double va = pa[0] | pa[1] << 8 | pa[2] << 16, vb = pb[0] | pb[1] << 8 | pb[2] << 16;
-        assert_true(va != 0xFFFFFF && vb != 0xFFFFFF); /* every pixel valid in both */
-        worst = fmax(worst, fabs(va - vb) / 256);
-    }
+    worst = map_worst(ma, la, mb, lb);
     print_message("fxd-calib --lens-out (FDDLT-photo) vs the true lens: worst %.4f px\n", worst);
     assert_true(worst <= 0.1);
     free(ma);
     free(mb);
-    /* the paper's FDDLT on these photos: the tool says the lens is a fit */
+    /* the paper's FDDLT on these photos: its lens (li-li-tangent) is its
+     * calibration, whose model is not the photos' */
     assert_int_equal(run_tool(NULL, "fxd-calib", P("lens.csv"), "--focal", "1250px", "--size", "6000x4000",
                               "--lens-out", P("cam2.lens"), "-q", NULL), 0);
-    assert_true(err_has("note: a lens's li-li correction acts on the photo plane"));
+    assert_true(err_has("li-li-tangent"));
+    t = slurp(P("cam2.lens"), &len);
+    assert_non_null(t);
+    assert_int_equal(fxd_lensfile_parse(t, len, &Lr, &prov, &te), FXD_OK);
+    free(t);
+    assert_int_equal(Lr.dist.model, FXD_DIST_LI_LI_TANGENT);
+}
+
+/* Photos of the paper's model (the correction on the tangent plane, the
+ * principal point 0.3 mm off the centre): the default FDDLT writes a
+ * li-li-tangent lens whose map is the model's. */
+typedef struct model_view {
+    const cs_cam *cam;
+    const fxd_view *view;
+} model_view;
+
+static int model_coord(void *ctx, double u, double v, double *sx, double *sy)
+{
+    const model_view *mv = (const model_view *)ctx;
+    double ray[3], xp, zp;
+    if (!fxd_view_ray(mv->view, u, v, ray) || !(ray[2] > 0) || !cs_photo_of_ray(mv->cam, ray, &xp, &zp))
+        return 0;
+    *sx = 2999.5 + xp / PITCH;
+    *sy = 1999.5 + zp / PITCH;
+    return *sx >= -0.5 && *sx <= 5999.5 && *sy >= -0.5 && *sy <= 3999.5;
+}
+
+static void test_lens_out_tangent(void **state)
+{
+    cs_rng rng = { 5 };
+    fxd_lens Lr;
+    FILE *fp;
+    char *t;
+    size_t len, i;
+    fxd_lens_provenance prov;
+    fxd_text_error te;
+    fxd_view view;
+    fxd_mapgen_opts mo = fxd_mapgen_opts_default();
+    uint8_t *ma = NULL, *mb = NULL;
+    size_t la, lb;
+    model_view mv;
+    double worst = 0;
+    (void)state;
+    NEED_BIN();
+    cs_field(&rng, g_X);
+    cs_stations(g_cam, 7.5, 1000);
+    cs_distort(&g_cam[0], 1);
+    g_cam[0].x0 = 0.3;
+    g_cam[0].z0 = -0.15;
+    fp = fopen(P("tan.csv"), "w");
+    assert_non_null(fp);
+    fprintf(fp, "# units: object=m image=mm pitch=0.006\nid,X,Y,Z,x,z\n");
+    for (i = 0; i < CS_POINTS; i++) {
+        double x, z;
+        assert_true(cs_photo(&g_cam[0], g_X[i], &x, &z));
+        fprintf(fp, "T%zu,%.17g,%.17g,%.17g,%.17g,%.17g\n", i, g_X[i][0] / 1000, g_X[i][1] / 1000,
+                g_X[i][2] / 1000, x, z);
+    }
+    fclose(fp);
+    assert_int_equal(run_tool(NULL, "fxd-calib", P("tan.csv"), "--focal", "7.5mm", "--size", "6000x4000",
+                              "--lens-out", P("tan.lens"), "-q", NULL), 0);
+    assert_true(err_has("li-li-tangent"));
+    t = slurp(P("tan.lens"), &len);
+    assert_non_null(t);
+    assert_int_equal(fxd_lensfile_parse(t, len, &Lr, &prov, &te), FXD_OK);
+    free(t);
+    assert_non_null(strstr(prov.text, "fxd-calib FDDLT n=80 rms="));
+    assert_int_equal(Lr.proj, FXD_PROJ_ORTHOGRAPHIC);
+    assert_int_equal(Lr.dist.model, FXD_DIST_LI_LI_TANGENT);
+    ASSERT_NEAR_TOOL(Lr.dist.c[5], 0.3 / 7.5, 1e-9);
+    ASSERT_NEAR_TOOL(Lr.dist.c[6], -0.15 / 7.5, 1e-9);
+    /* inside the calibrated field (102 deg): 46 deg to the corners */
+    assert_int_equal(fxd_view_init_perspective_hfov(&view, 320, 240, 80 * DEG), FXD_OK);
+    mv.cam = &g_cam[0];
+    mv.view = &view;
+    assert_int_equal(fxd_mapgen_build(320, 240, 6000, 4000, model_coord, &mv, &mo, &ma, &la), FXD_OK);
+    assert_int_equal(fxd_mapgen_lens(&Lr, &view, &mo, &mb, &lb), FXD_OK);
+    worst = map_worst(ma, la, mb, lb);
+    print_message("fxd-calib --lens-out (FDDLT, li-li-tangent) vs the model: worst %.4f px\n", worst);
+    assert_true(worst <= 0.1);
+    free(ma);
+    free(mb);
 }
 
 /* A facade on a small frame (1200 x 800, 0.03 mm pixels, 7.5 mm). */
@@ -619,6 +713,7 @@ int main(void)
         cmocka_unit_test(test_two_photos),
         cmocka_unit_test(test_intersect_tool),
         cmocka_unit_test(test_lens_out),
+        cmocka_unit_test(test_lens_out_tangent),
         cmocka_unit_test(test_plane_tool),
         cmocka_unit_test(test_input_errors),
         cmocka_unit_test(test_output_errors),

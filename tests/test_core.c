@@ -485,6 +485,299 @@ static void test_status_strings(void **state)
     assert_string_equal(fxd_version(), FXD_VERSION_STRING);
 }
 
+/* ---- packed 4:2:2 ---------------------------------------------------------
+ * The reference of a packed frame: unpack it to planar 4:2:2 (Y sw x sh,
+ * U and V ceil(sw/2) x sh), remap the planes one by one with the map's
+ * full and 4:2:2 chroma planes (fxd_remap_plane_u8, the planar path), repack.
+ * The native YUYV / UYVY path must give exactly those bytes. */
+
+typedef struct packed422 {
+    uint8_t *p;
+    size_t stride;
+    uint32_t w, h, cw;
+} packed422;
+
+static void p422_alloc(packed422 *pk, uint32_t w, uint32_t h, size_t pad, uint8_t init)
+{
+    pk->w = w;
+    pk->h = h;
+    pk->cw = (w + 1u) / 2u;
+    pk->stride = 4u * (size_t)pk->cw + pad;
+    pk->p = malloc(pk->stride * h);
+    assert_non_null(pk->p);
+    memset(pk->p, init, pk->stride * h);
+}
+
+/* byte offsets of Y (pixel x) and U (column c; V is 2 after it) */
+static size_t p422_y(fxd_pixfmt f, uint32_t x)
+{
+    return 2u * (size_t)x + (f == FXD_PIX_UYVY ? 1u : 0u);
+}
+
+static size_t p422_u(fxd_pixfmt f, uint32_t c)
+{
+    return 4u * (size_t)c + (f == FXD_PIX_UYVY ? 0u : 1u);
+}
+
+/* Expected output through the planar path; dst starts as `out` was
+ * (for the padding byte of an odd width). */
+static void p422_reference(const fxd_map *m, fxd_pixfmt f, const packed422 *src,
+                           const fxd_fill *fill, packed422 *dst)
+{
+    const uint32_t scw = src->cw, dcw = dst->cw;
+    uint8_t *sy = malloc((size_t)src->w * src->h), *su = malloc((size_t)scw * src->h);
+    uint8_t *sv = malloc((size_t)scw * src->h), *dy = malloc((size_t)dst->w * dst->h);
+    uint8_t *du = malloc((size_t)dcw * dst->h), *dv = malloc((size_t)dcw * dst->h);
+    uint32_t x, y;
+    assert_true(sy && su && sv && dy && du && dv);
+    for (y = 0; y < src->h; y++) {
+        const uint8_t *r = src->p + y * src->stride;
+        for (x = 0; x < src->w; x++)
+            sy[y * src->w + x] = r[p422_y(f, x)];
+        for (x = 0; x < scw; x++) {
+            su[y * scw + x] = r[p422_u(f, x)];
+            sv[y * scw + x] = r[p422_u(f, x) + 2u];
+        }
+    }
+    assert_int_equal(fxd_remap_plane_u8(&m->full, 1, sy, src->w, dy, dst->w, &fill->v[0], 0,
+                                        dst->h), FXD_OK);
+    assert_int_equal(m->chroma.width, dcw);
+    assert_int_equal(m->chroma.height, dst->h);
+    assert_int_equal(fxd_remap_plane_u8(&m->chroma, 1, su, scw, du, dcw, &fill->v[1], 0, dst->h),
+                     FXD_OK);
+    assert_int_equal(fxd_remap_plane_u8(&m->chroma, 1, sv, scw, dv, dcw, &fill->v[2], 0, dst->h),
+                     FXD_OK);
+    for (y = 0; y < dst->h; y++) {
+        uint8_t *r = dst->p + y * dst->stride;
+        for (x = 0; x < dst->w; x++)
+            r[p422_y(f, x)] = dy[y * dst->w + x];
+        for (x = 0; x < dcw; x++) {
+            r[p422_u(f, x)] = du[y * dcw + x];
+            r[p422_u(f, x) + 2u] = dv[y * dcw + x];
+        }
+    }
+    free(sy), free(su), free(sv), free(dy), free(du), free(dv);
+}
+
+/* A smooth warp for mesh maps: a scale, a shift, a bend, a hole. */
+typedef struct smooth_map {
+    double ax, ay, ox, oy, bend;
+    uint32_t ow, oh;
+} smooth_map;
+
+static int smooth_coord(void *ctx, double u, double v, double *sx, double *sy)
+{
+    const smooth_map *m = ctx;
+    double du = u - 0.5 * m->ow, dv = v - 0.5 * m->oh;
+    if (du * du + dv * dv < 4.0)
+        return 0;
+    *sx = m->ox + m->ax * u + 0.1 * v;
+    *sy = m->oy + m->ay * v + m->bend * du * du;
+    return 1;
+}
+
+static void p422_case(fxd_pixfmt f, const fxd_map *m, tu_rng *r, fxd_kernel k)
+{
+    packed422 src, out, ref;
+    fxd_const_image cs;
+    fxd_image di;
+    fxd_fill fill = {{(uint8_t)tu_rng_u32(r), (uint8_t)tu_rng_u32(r), (uint8_t)tu_rng_u32(r), 0}};
+    size_t i;
+    uint32_t y0;
+    p422_alloc(&src, m->src_width, m->src_height, tu_rng_below(r, 5), 0);
+    for (i = 0; i < src.stride * src.h; i++)
+        src.p[i] = (uint8_t)tu_rng_u32(r);
+    p422_alloc(&out, m->out_width, m->out_height, tu_rng_below(r, 5), 0x5A);
+    p422_alloc(&ref, m->out_width, m->out_height, out.stride - 4u * out.cw, 0x5A);
+    p422_reference(m, f, &src, &fill, &ref);
+    memset(&cs, 0, sizeof cs);
+    memset(&di, 0, sizeof di);
+    cs.fmt = di.fmt = f;
+    cs.width = src.w;
+    cs.height = src.h;
+    cs.data[0] = src.p;
+    cs.stride[0] = src.stride;
+    di.width = out.w;
+    di.height = out.h;
+    di.data[0] = out.p;
+    di.stride[0] = out.stride;
+    assert_int_equal(fxd_remap_set_kernel(k), FXD_OK);
+    /* two bands: luma and chroma rows are the same rows */
+    y0 = tu_rng_below(r, out.h);
+    if (y0 > 0u)
+        assert_int_equal(fxd_remap(m, &cs, &di, &fill, 0, y0), FXD_OK);
+    assert_int_equal(fxd_remap(m, &cs, &di, &fill, y0, out.h), FXD_OK);
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);
+    assert_memory_equal(out.p, ref.p, out.stride * out.h);
+    free(src.p);
+    free(out.p);
+    free(ref.p);
+}
+
+static void test_packed422_planar_reference(void **state)
+{
+    static const fxd_pixfmt fmts[2] = {FXD_PIX_YUYV, FXD_PIX_UYVY};
+    static const uint32_t sizes[][4] = {
+        {1, 1, 3, 2}, {2, 3, 4, 2}, {7, 5, 9, 6}, {16, 4, 33, 7}, {33, 9, 40, 21}, {64, 3, 101, 17},
+    };
+    tu_rng r;
+    size_t f, s;
+    unsigned kind;
+    (void)state;
+    tu_rng_seed(&r, 4220);
+    for (f = 0; f < 2; f++) {
+        for (s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+            const uint32_t ow = sizes[s][0], oh = sizes[s][1], sw = sizes[s][2], sh = sizes[s][3];
+            for (kind = 0; kind < 3; kind++) {
+                built_map bm;
+                fxd_map_kind mk = kind == 1u ? FXD_KIND_WEIGHTS : FXD_KIND_COORD;
+                build_map(&bm, ow, oh, sw, sh, mk, kind == 2u ? 5u : 7u, FXD_SITING_422,
+                          (uint32_t)(s * 7 + kind));
+                assert_int_equal(bm.map.chroma_siting, FXD_SITING_422);
+                p422_case(fmts[f], &bm.map, &r, FXD_KERNEL_SCALAR);
+                p422_case(fmts[f], &bm.map, &r, FXD_KERNEL_AUTO);
+                free_map(&bm);
+            }
+            { /* mesh: smooth warp, step 2..4 */
+                smooth_map sm = {0.7 + 0.1 * (double)s, 0.8, 0.3, 0.2, 0.01, ow, oh};
+                fxd_mesh_opts o = fxd_mesh_opts_default();
+                uint8_t *buf = NULL;
+                size_t len = 0;
+                fxd_map m;
+                o.siting = FXD_SITING_422;
+                o.step = 2u + (unsigned)(s % 3u);
+                o.frac_bits = 6u + (unsigned)f;
+                assert_int_equal(fxd_mapgen_mesh(ow, oh, sw, sh, smooth_coord, &sm, &o, &buf, &len,
+                                                 NULL), FXD_OK);
+                assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+                assert_int_equal(m.chroma.type, FXD_SECT_MESH);
+                p422_case(fmts[f], &m, &r, FXD_KERNEL_SCALAR);
+                p422_case(fmts[f], &m, &r, FXD_KERNEL_AUTO);
+                free(buf);
+            }
+        }
+    }
+}
+
+/* Formats, helpers, and the errors of the packed path. */
+static void test_packed422_errors(void **state)
+{
+    built_map m422, m420, gray;
+    packed422 src, out;
+    fxd_const_image cs;
+    fxd_image di;
+    fxd_fill f;
+    uint32_t pw, ph;
+    (void)state;
+    assert_int_equal(fxd_pixfmt_planes(FXD_PIX_YUYV), 1);
+    assert_int_equal(fxd_pixfmt_plane_bpp(FXD_PIX_UYVY, 0), 4);
+    assert_int_equal(fxd_pixfmt_plane_bpp(FXD_PIX_UYVY, 1), 0);
+    assert_true(fxd_pixfmt_is_422(FXD_PIX_YUYV) && fxd_pixfmt_is_422(FXD_PIX_UYVY));
+    assert_false(fxd_pixfmt_is_422(FXD_PIX_NV12) || fxd_pixfmt_is_420(FXD_PIX_YUYV));
+    assert_string_equal(fxd_pixfmt_name(FXD_PIX_YUYV), "yuyv");
+    assert_string_equal(fxd_pixfmt_name(FXD_PIX_UYVY), "uyvy");
+    f = fxd_fill_default(FXD_PIX_UYVY);
+    assert_int_equal(f.v[0], 16);
+    assert_int_equal(f.v[1], 128);
+    assert_int_equal(f.v[2], 128);
+    fxd_plane_dims(FXD_PIX_YUYV, 0, 7, 5, &pw, &ph);
+    assert_int_equal(pw, 4);
+    assert_int_equal(ph, 5);
+    assert_int_equal(fxd_image_packed_size(FXD_PIX_YUYV, 7, 5), 80);
+    assert_int_equal(fxd_image_packed_size(FXD_PIX_UYVY, 8, 5), 80);
+
+    build_map(&m422, 9, 4, 12, 6, FXD_KIND_COORD, 8, FXD_SITING_422, 1);
+    build_map(&m420, 9, 4, 12, 6, FXD_KIND_COORD, 8, FXD_SITING_CENTER, 1);
+    build_map(&gray, 9, 4, 12, 6, FXD_KIND_COORD, 8, FXD_SITING_NONE, 1);
+    assert_int_equal(m422.map.chroma.width, 5);
+    assert_int_equal(m422.map.chroma.height, 4);
+    assert_int_equal(m422.map.chroma.src_width, 6);
+    assert_int_equal(m422.map.chroma.src_height, 6);
+    p422_alloc(&src, 12, 6, 0, 0);
+    p422_alloc(&out, 9, 4, 0, 0x5A);
+    memset(&cs, 0, sizeof cs);
+    memset(&di, 0, sizeof di);
+    cs.fmt = di.fmt = FXD_PIX_YUYV;
+    cs.width = 12;
+    cs.height = 6;
+    cs.data[0] = src.p;
+    cs.stride[0] = src.stride;
+    di.width = 9;
+    di.height = 4;
+    di.data[0] = out.p;
+    di.stride[0] = out.stride;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_OK);
+    /* a 4:2:0 map or none does not serve YUYV; a 4:2:2 map does not serve NV12 */
+    assert_int_equal(fxd_remap_frame(&m420.map, &cs, &di, NULL), FXD_E_FORMAT);
+    assert_int_equal(fxd_remap_frame(&gray.map, &cs, &di, NULL), FXD_E_FORMAT);
+    {
+        tu_image a, b;
+        fxd_const_image ca;
+        tu_image_alloc(&a, FXD_PIX_NV12, 12, 6, 0);
+        tu_image_alloc(&b, FXD_PIX_NV12, 9, 4, 0);
+        ca = fxd_image_const(&a.img);
+        assert_int_equal(fxd_remap_frame(&m422.map, &ca, &b.img, NULL), FXD_E_FORMAT);
+        assert_int_equal(fxd_remap_frame(&m420.map, &ca, &b.img, NULL), FXD_OK);
+        tu_image_free(&a);
+        tu_image_free(&b);
+    }
+    /* a GRAY8 frame uses the luma plane of a 4:2:2 map */
+    {
+        tu_image a, b;
+        fxd_const_image ca;
+        tu_image_alloc(&a, FXD_PIX_GRAY8, 12, 6, 0);
+        tu_image_alloc(&b, FXD_PIX_GRAY8, 9, 4, 0);
+        ca = fxd_image_const(&a.img);
+        assert_int_equal(fxd_remap_frame(&m422.map, &ca, &b.img, NULL), FXD_OK);
+        tu_image_free(&a);
+        tu_image_free(&b);
+    }
+    /* strides below 4 * ceil(W/2), NULL planes, formats that differ, bands */
+    di.stride[0] = 4u * 5u - 1u;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_E_STRIDE);
+    di.stride[0] = out.stride;
+    cs.stride[0] = 4u * 6u - 1u;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_E_STRIDE);
+    cs.stride[0] = src.stride;
+    cs.data[0] = NULL;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_E_ARG);
+    cs.data[0] = src.p;
+    cs.fmt = FXD_PIX_UYVY;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_E_FORMAT);
+    cs.fmt = FXD_PIX_YUYV;
+    assert_int_equal(fxd_remap(&m422.map, &cs, &di, NULL, 2, 2), FXD_E_ARG);
+    assert_int_equal(fxd_remap(&m422.map, &cs, &di, NULL, 0, 5), FXD_E_ARG);
+    di.width = 8;
+    assert_int_equal(fxd_remap_frame(&m422.map, &cs, &di, NULL), FXD_E_SIZE);
+    di.width = 9;
+    /* the default fill of an all-invalid map: Y 16, U V 128 */
+    {
+        rand_map rm = {12, 6, 3, 256};
+        fxd_mapgen_opts o = fxd_mapgen_opts_default();
+        built_map inv;
+        uint32_t x;
+        o.siting = FXD_SITING_422;
+        assert_int_equal(fxd_mapgen_build(9, 4, 12, 6, rand_coord, &rm, &o, &inv.buf, &inv.len),
+                         FXD_OK);
+        assert_int_equal(fxd_map_open(&inv.map, inv.buf, inv.len), FXD_OK);
+        memset(out.p, 0x5A, out.stride * out.h);
+        assert_int_equal(fxd_remap(&inv.map, &cs, &di, NULL, 1, 3), FXD_OK);
+        for (x = 0; x < 20u; x++) {
+            assert_int_equal(out.p[x], 0x5A);                 /* row 0: not in the band */
+            assert_int_equal(out.p[out.stride + x], x == 18u ? 0x5A /* padding Y */
+                             : x % 2u == 0u ? 16 : 128);
+            assert_int_equal(out.p[3 * out.stride + x], 0x5A); /* row 3 */
+        }
+        free_map(&inv);
+    }
+    free(src.p);
+    free(out.p);
+    free_map(&m422);
+    free_map(&m420);
+    free_map(&gray);
+}
+
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -498,6 +791,8 @@ int main(void)
         cmocka_unit_test(test_fill_values),
         cmocka_unit_test(test_argument_errors),
         cmocka_unit_test(test_status_strings),
+        cmocka_unit_test(test_packed422_planar_reference),
+        cmocka_unit_test(test_packed422_errors),
     };
     return cmocka_run_group_tests_name("core", tests, NULL, NULL);
 }

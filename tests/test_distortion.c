@@ -61,6 +61,11 @@ static const double cv5_c[5] = { -0.28, 0.09, 0.0011, -0.0007, -0.012 };
 static const double cv14_c[14] = { -0.21, 0.05, 0.0009, -0.0006, -0.004, 0.02, -0.003, 0.0005,
                                    0.0012, -0.0004, -0.0009, 0.0003, 0.011, -0.008 };
 static const double li_c[5] = { 0.031, -0.0042, 0.0003, 0.0012, -0.0009 };
+/* li-li-tangent: the calibration suites' strong FDDLT correction with a
+ * principal point off the centre and K / f not the identity; a mild one
+ * with the principal point only */
+static const double lt10_c[10] = { 0.2, -0.02, 0, 4e-3, -2e-3, 0.04, -0.02, 1.003, 0.997, 0.002 };
+static const double lt7_c[7] = { 0.031, -0.0042, 0.0003, 0.0012, -0.0009, 0.05, -0.03 };
 
 /* ---- Names, init ---------------------------------------------------------- */
 
@@ -84,6 +89,34 @@ static void test_names_init(void **state)
         assert_int_equal(fxd_distortion_init(&d, FXD_DIST_KANNALA_BRANDT, c, n), n == 4 ? FXD_OK : FXD_E_MODEL);
         assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI, c, n), n == 5 ? FXD_OK : FXD_E_MODEL);
         assert_int_equal(fxd_distortion_init(&d, FXD_DIST_NONE, c, n), n == 0 ? FXD_OK : FXD_E_MODEL);
+        c[7] = c[8] = 1; /* ax, az of li-li-tangent */
+        assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, c, n),
+                         n == 5 || n == 7 || n == 10 ? FXD_OK : FXD_E_MODEL);
+        c[7] = c[8] = 0;
+    }
+    assert_string_equal(fxd_distortion_name(FXD_DIST_LI_LI_TANGENT), "li-li-tangent");
+    assert_int_equal(fxd_distortion_from_name("li-li-tangent"), FXD_DIST_LI_LI_TANGENT);
+    /* li-li-tangent: ax and az must be positive, every coefficient finite */
+    {
+        double t[10];
+        memcpy(t, lt10_c, sizeof t);
+        t[7] = 0;
+        assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, t, 10), FXD_E_MODEL);
+        t[7] = 1;
+        t[8] = -1;
+        assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, t, 10), FXD_E_MODEL);
+        t[8] = 1;
+        t[5] = NAN;
+        assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, t, 10), FXD_E_MODEL);
+        t[5] = INFINITY;
+        assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, t, 7), FXD_E_MODEL);
+        /* a hand-built struct with ax <= 0 is refused by the check too */
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, lt10_c, 10);
+        d.c[7] = -1.003;
+        assert_int_equal(fxd_distortion_check(&d, FXD_PROJ_ORTHOGRAPHIC, 0.5, NULL), FXD_E_MODEL);
+        d.c[7] = 1.003;
+        d.n = 7; /* ax az as past n */
+        assert_int_equal(fxd_distortion_check(&d, FXD_PROJ_ORTHOGRAPHIC, 0.5, NULL), FXD_E_MODEL);
     }
     assert_int_equal(fxd_distortion_init(&d, FXD_DIST_KANNALA_BRANDT, nanc, 4), FXD_E_MODEL);
     nanc[1] = INFINITY;
@@ -218,6 +251,66 @@ static void test_lili_formula(void **state)
     }
 }
 
+/* li-li-tangent by the formula of docs/lens.md, orthographic: distorted d
+ * -> t = d / sqrt(1 - |d|^2), u = t - (x0, z0), c = u + delta(u),
+ * tau = A^-1 c, theta = atan |tau|. */
+static void test_lili_tangent_formula(void **state)
+{
+    const double *c = lt10_c;
+    fxd_distortion d = mkdist(FXD_DIST_LI_LI_TANGENT, c, 10), d5;
+    unsigned i;
+    (void)state;
+    for (i = 0; i < 100; i++) {
+        double x = 0.011 * (double)i - 0.55, z = 0.45 - 0.0085 * (double)i;
+        double h = sqrt(1 - x * x - z * z), tx = x / h, tz = z / h;
+        double u = tx - c[5], w = tz - c[6], r2 = u * u + w * w;
+        double K = c[0] * r2 + c[1] * r2 * r2 + c[2] * r2 * r2 * r2;
+        double cu = u + u * K + c[3] * (r2 + 2 * u * u) + 2 * c[4] * u * w;
+        double cw = w + w * K + c[4] * (r2 + 2 * w * w) + 2 * c[3] * u * w;
+        double tauz = cw / c[8], taux = (cu - c[9] * tauz) / c[7], rt = hypot(taux, tauz);
+        double th, ca, sa, xd, yd;
+        assert_int_equal(fxd_distortion_inverse(&d, FXD_PROJ_ORTHOGRAPHIC, 60 * DEG, x, z, &th, &ca, &sa),
+                         FXD_OK);
+        ASSERT_NEAR(th, atan(rt), 1e-12);
+        ASSERT_NEAR(ca, taux / rt, 1e-12);
+        ASSERT_NEAR(sa, tauz / rt, 1e-12);
+        assert_int_equal(fxd_distortion_forward(&d, FXD_PROJ_ORTHOGRAPHIC, 60 * DEG, th, ca, sa, &xd, &yd),
+                         FXD_OK);
+        ASSERT_NEAR(xd, x, 1e-13);
+        ASSERT_NEAR(yd, z, 1e-13);
+    }
+    /* the lens axis lands on the photo point of (x0, z0) */
+    {
+        double xd, yd, q = sqrt(1 + c[5] * c[5] + c[6] * c[6]);
+        assert_int_equal(fxd_distortion_forward(&d, FXD_PROJ_ORTHOGRAPHIC, 60 * DEG, 0, 1, 0, &xd, &yd), FXD_OK);
+        ASSERT_NEAR(xd, c[5] / q, 1e-15);
+        ASSERT_NEAR(yd, c[6] / q, 1e-15);
+    }
+    /* on a rectilinear lens with 5 coefficients it is li-li itself */
+    d5 = mkdist(FXD_DIST_LI_LI_TANGENT, li_c, 5);
+    d = mkdist(FXD_DIST_LI_LI, li_c, 5);
+    for (i = 0; i < 20; i++) {
+        double xa, ya, xb, yb, th = 2.0 * DEG * i;
+        assert_int_equal(fxd_distortion_forward(&d5, FXD_PROJ_RECTILINEAR, 40 * DEG, th, 0.6, -0.8, &xa, &ya), FXD_OK);
+        assert_int_equal(fxd_distortion_forward(&d, FXD_PROJ_RECTILINEAR, 40 * DEG, th, 0.6, -0.8, &xb, &yb), FXD_OK);
+        ASSERT_NEAR(xa, xb, 1e-15);
+        ASSERT_NEAR(ya, yb, 1e-15);
+    }
+    /* no tangent point at or beyond 90 degrees; no field that reaches it */
+    {
+        double th, ca, sa, xd, yd;
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, lt10_c, 10);
+        assert_int_equal(fxd_distortion_inverse(&d, FXD_PROJ_ORTHOGRAPHIC, 60 * DEG, 0.8, 0.6, &th, &ca, &sa),
+                         FXD_E_MODEL);
+        assert_int_equal(fxd_distortion_inverse(&d, FXD_PROJ_ORTHOGRAPHIC, 60 * DEG, 0.9, 0.1, &th, &ca, &sa),
+                         FXD_E_MODEL); /* beyond the field */
+        assert_int_equal(fxd_distortion_forward(&d, FXD_PROJ_ORTHOGRAPHIC, 90 * DEG, 0.1, 1, 0, &xd, &yd),
+                         FXD_E_MODEL);
+        assert_int_equal(fxd_distortion_inverse(&d, FXD_PROJ_EQUIDISTANT, 100 * DEG, 0.1, 0, &th, &ca, &sa),
+                         FXD_E_MODEL);
+    }
+}
+
 /* ---- forward o inverse ---------------------------------------------------- */
 
 typedef struct rt_case {
@@ -240,6 +333,10 @@ static const rt_case rt_cases[] = {
     { "opencv14 equidistant 120", FXD_PROJ_EQUIDISTANT, FXD_DIST_OPENCV, cv14_c, 14, 120 * DEG, 0 },
     { "li-li equidistant 200", FXD_PROJ_EQUIDISTANT, FXD_DIST_LI_LI, li_c, 5, 200 * DEG, 0 },
     { "li-li rectilinear 110", FXD_PROJ_RECTILINEAR, FXD_DIST_LI_LI, li_c, 5, 110 * DEG, 0 },
+    { "li-li-tangent ortho 120", FXD_PROJ_ORTHOGRAPHIC, FXD_DIST_LI_LI_TANGENT, lt10_c, 10, 120 * DEG, 0 },
+    { "li-li-tangent ortho 5 140", FXD_PROJ_ORTHOGRAPHIC, FXD_DIST_LI_LI_TANGENT, li_c, 5, 140 * DEG, 0.002 },
+    { "li-li-tangent equisolid 150", FXD_PROJ_EQUISOLID, FXD_DIST_LI_LI_TANGENT, lt7_c, 7, 150 * DEG, 0 },
+    { "li-li-tangent rectilinear 100", FXD_PROJ_RECTILINEAR, FXD_DIST_LI_LI_TANGENT, lt10_c, 10, 100 * DEG, 0 },
     { "none aspect", FXD_PROJ_EQUISOLID, FXD_DIST_NONE, NULL, 0, 190 * DEG, 0.01 },
 };
 
@@ -375,6 +472,47 @@ static void test_folds(void **state)
     ASSERT_NEAR(fold, sqrt(1 / 0.6) * (1 - 0.2 / 0.6), 1e-6);
     assert_int_equal(fxd_lens_init(&L, FXD_PROJ_EQUIDISTANT, 1000, 1000, 499.5, 499.5, 300, 80 * DEG), FXD_OK);
     assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_OK);
+    /* li-li-tangent, the same polynomial on the tangent plane: the
+     * corrected radius peaks at 0.861, so tan(theta) cannot pass it:
+     * theta = atan(0.861); with A = 2 I (ax = az = 2) atan(0.861 / 2) */
+    {
+        double lt[10] = { -0.2, 0, 0, 0, 0, 0.01, -0.02, 1, 1, 0 }, rho = sqrt(1 / 0.6) * (1 - 0.2 / 0.6);
+        fxd_lens L2;
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, lt, 10);
+        assert_int_equal(fxd_lens_init(&L, FXD_PROJ_ORTHOGRAPHIC, 1000, 1000, 499.5, 499.5, 300, 100 * DEG), FXD_OK);
+        L0 = L;
+        assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_E_MODEL);
+        ASSERT_NEAR(fold, atan(rho), 1e-6);
+        assert_lens_equal(&L, &L0);
+        print_message("  li-li-tangent k1 = -0.2 folds at %.6f deg\n", fold / DEG);
+        L2 = L;
+        L2.dist = d;
+        assert_true(fxd_lens_max_fov(&L2) <= 2 * atan(rho) && fxd_lens_max_fov(&L2) > 2 * atan(rho) * 0.94);
+        assert_int_equal(fxd_lens_init(&L, FXD_PROJ_ORTHOGRAPHIC, 1000, 1000, 499.5, 499.5, 300, 70 * DEG), FXD_OK);
+        assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_OK);
+        lt[7] = lt[8] = 2;
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, lt, 10);
+        assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_E_MODEL);
+        ASSERT_NEAR(fold, atan(rho / 2), 1e-6);
+        /* tangential terms whose Jacobian turns negative */
+        lt[7] = lt[8] = 1;
+        lt[0] = 0;
+        lt[3] = 0.4;
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, lt, 10);
+        assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_E_MODEL);
+        assert_true(fold > 0 && fold <= 35 * DEG);
+        print_message("  li-li-tangent p1 = 0.4 folds by %.3f deg\n", fold / DEG);
+        /* the tangent plane ends at 90 degrees: a 200-degree lens cannot have it */
+        d = mkdist(FXD_DIST_LI_LI_TANGENT, li_c, 5);
+        assert_int_equal(fxd_lens_init(&L, FXD_PROJ_EQUIDISTANT, 1000, 1000, 499.5, 499.5, 300, 200 * DEG), FXD_OK);
+        assert_int_equal(fxd_lens_set_distortion(&L, &d, &fold), FXD_E_MODEL);
+        ASSERT_NEAR(fold, 90 * DEG, 1e-15);
+        L2 = L;
+        L2.dist = d;
+        assert_true(fxd_lens_max_fov(&L2) < M_PI && fxd_lens_max_fov(&L2) > 179 * DEG);
+        assert_int_equal(fxd_lens_init(&L, FXD_PROJ_EQUIDISTANT, 1000, 1000, 499.5, 499.5, 300, 80 * DEG), FXD_OK);
+    }
+    d = mkdist(FXD_DIST_LI_LI, lik, 5);
     /* bad arguments */
     assert_int_equal(fxd_lens_set_distortion(NULL, &d, &fold), FXD_E_ARG);
     d.n = 3;
@@ -614,6 +752,7 @@ int main(void)
         cmocka_unit_test(test_kb_formula),
         cmocka_unit_test(test_opencv_formula),
         cmocka_unit_test(test_lili_formula),
+        cmocka_unit_test(test_lili_tangent_formula),
         cmocka_unit_test(test_roundtrip),
         cmocka_unit_test(test_inverse_near_fold),
         cmocka_unit_test(test_folds),

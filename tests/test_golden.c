@@ -38,6 +38,7 @@
 #include "fxdewarp/mapfile.h"
 #include "fxdewarp/remap.h"
 #include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
 #ifdef FXD_MESH_STEP_MIN /* mesh maps (format v1.1) in this build */
 #include "fxdewarp/mesh.h"
 #endif
@@ -48,11 +49,12 @@
 #define PATH_LEN 1024
 
 /* Fill for invalid pixels: gray 90; RGB 90,195,60; RGBA 90,195,60,129;
- * NV12/I420 Y 90, U 195, V 60. Not the default, so it shows in digests. */
+ * NV12/I420/YUYV/UYVY Y 90, U 195, V 60. Not the default, so it shows in
+ * digests. */
 static const fxd_fill GOLDEN_FILL = {{90, 195, 60, 129}};
 
 static const fxd_pixfmt FORMATS[] = {FXD_PIX_GRAY8, FXD_PIX_RGB24, FXD_PIX_RGBA,
-                                     FXD_PIX_NV12, FXD_PIX_I420};
+                                     FXD_PIX_NV12, FXD_PIX_I420, FXD_PIX_YUYV, FXD_PIX_UYVY};
 #define N_FORMATS (sizeof FORMATS / sizeof FORMATS[0])
 
 enum { IN_SCENE = 0, IN_NOISE = 1, N_INPUTS = 2 };
@@ -443,6 +445,24 @@ static void make_input(tu_image *t, int which, fxd_pixfmt fmt, uint32_t w, uint3
             }
         }
     }
+    if (fxd_pixfmt_is_422(fmt)) { /* packed: Y at 2x (+1 UYVY), U V of pixels 2c, 2c + 1;
+                                   * an odd width's unpaired Y stays 0 (tu_image_alloc) */
+        const size_t yo = fmt == FXD_PIX_UYVY ? 1u : 0u, co = 1u - yo;
+        for (y = 0; y < h; y++) {
+            uint8_t *d0 = t->img.data[0] + y * t->img.stride[0];
+            for (x = 0; x < w; x++)
+                d0[2 * x + yo] = luma_video(scene_px(x, y, w, h));
+            for (x = 0; 2 * x < w; x++) {
+                uint32_t m[3], c, n = 2 * x + 1 < w ? 2u : 1u;
+                const uint8_t *a = scene_px(2 * x, y, w, h);
+                const uint8_t *b = n == 2u ? scene_px(2 * x + 1, y, w, h) : a;
+                for (c = 0; c < 3; c++)
+                    m[c] = (a[c] + b[c] + 1u) / 2u;
+                d0[4 * x + co] = (uint8_t)((112u * m[2] + 128u + 32768u - 38u * m[0] - 74u * m[1]) >> 8);
+                d0[4 * x + co + 2] = (uint8_t)((112u * m[0] + 128u + 32768u - 94u * m[1] - 18u * m[2]) >> 8);
+            }
+        }
+    }
     if (fxd_pixfmt_is_420(fmt)) {
         uint32_t cw, chh;
         fxd_plane_dims(fmt, 1, w, h, &cw, &chh);
@@ -559,9 +579,13 @@ static void free_all(void)
 
 /* ---- The vectors ------------------------------------------------------------------ */
 
+/* 4:2:0 formats need a 4:2:0 chroma plane, YUYV and UYVY a 4:2:2 one. */
 static int map_serves(const gmap *gm, fxd_pixfmt fmt)
 {
-    return !fxd_pixfmt_is_420(fmt) || gm->map.chroma.type != 0;
+    const int c422 = gm->map.chroma.type != 0 && FXD_SITING_IS_422(gm->map.chroma_siting);
+    if (fxd_pixfmt_is_422(fmt))
+        return c422;
+    return !fxd_pixfmt_is_420(fmt) || (gm->map.chroma.type != 0 && !c422);
 }
 
 static void prefill(const fxd_image *img, uint8_t v)
@@ -570,8 +594,14 @@ static void prefill(const fxd_image *img, uint8_t v)
     for (p = 0; p < np; p++) {
         uint32_t pw, ph, y;
         fxd_plane_dims(img->fmt, p, img->width, img->height, &pw, &ph);
-        for (y = 0; y < ph; y++)
+        for (y = 0; y < ph; y++) {
             memset(img->data[p] + y * img->stride[p], v, (size_t)pw * fxd_pixfmt_plane_bpp(img->fmt, p));
+            /* packed 4:2:2, odd width: the core never changes the last
+             * macropixel's unpaired Y; it holds the fill Y, as fxd-apply's */
+            if (fxd_pixfmt_is_422(img->fmt) && (img->width & 1u))
+                img->data[p][y * img->stride[p] + 4u * pw - (img->fmt == FXD_PIX_YUYV ? 2u : 1u)] =
+                    GOLDEN_FILL.v[0];
+        }
     }
 }
 
@@ -591,6 +621,55 @@ static int remap_banded(const fxd_map *m, const fxd_const_image *src, const fxd_
         y = y1;
     }
     return FXD_OK;
+}
+
+/* A map with a tile plan, tile by tile (fxd_remap_tile), each tile's
+ * source copied into a buffer of just its rectangle. Returns a status. */
+static int remap_tiled(const fxd_map *m, const fxd_const_image *src, const fxd_image *dst)
+{
+    const unsigned np = fxd_pixfmt_planes(src->fmt);
+    uint32_t t;
+    int st = FXD_OK;
+    for (t = 0; t < m->full.tiles_x * m->full.tiles_y && st == FXD_OK; t++) {
+        fxd_rect o, r[2];
+        fxd_const_image ts;
+        fxd_image td;
+        uint8_t *mem[FXD_MAX_PLANES] = {NULL, NULL, NULL};
+        unsigned p;
+        memset(&ts, 0, sizeof ts);
+        if ((st = fxd_map_tile(m, FXD_PLANE_FULL, t, &o, &r[0])) != FXD_OK ||
+            (np > 1u && (st = fxd_map_tile(m, FXD_PLANE_CHROMA, t, NULL, &r[1])) != FXD_OK) ||
+            (st = fxd_image_region(dst, &o, &td)) != FXD_OK)
+            break;
+        ts.fmt = src->fmt;
+        ts.width = r[0].w;
+        ts.height = r[0].h;
+        for (p = 0; p < np; p++) {
+            const fxd_rect *rp = &r[p == 0u ? 0 : 1];
+            const size_t row = rp->w * fxd_pixfmt_plane_bpp(src->fmt, p);
+            uint32_t y;
+            if (rp->w == 0u)
+                continue;
+            if ((mem[p] = malloc(row * rp->h)) == NULL)
+                return FXD_E_NOMEM;
+            for (y = 0; y < rp->h; y++)
+                memcpy(mem[p] + y * row, src->data[p] + (size_t)(rp->y + y) * src->stride[p] +
+                       (size_t)rp->x * fxd_pixfmt_plane_bpp(src->fmt, p), row);
+            ts.data[p] = mem[p];
+            ts.stride[p] = row;
+        }
+        st = fxd_remap_tile(m, t, &ts, &td, &GOLDEN_FILL);
+        for (p = 0; p < np; p++)
+            free(mem[p]);
+    }
+    return st;
+}
+
+static int tiles_serve(const fxd_map *m, fxd_pixfmt fmt)
+{
+    return m->full.tiles != NULL &&
+           (fmt == FXD_PIX_GRAY8 || fmt == FXD_PIX_RGB24 || fmt == FXD_PIX_RGBA ||
+            fmt == FXD_PIX_NV12 || fmt == FXD_PIX_I420);
 }
 
 /* One map, one format, one input, with the selected kernel: the input's
@@ -631,6 +710,17 @@ static int run_vector(const gmap *gm, fxd_pixfmt fmt, int input, const char *ker
             gerr("golden: %s [kernel %s]: row bands differ from the whole frame\n", key, kernel);
             ok = 0;
         }
+        if (tiles_serve(m, fmt)) { /* the tile plan's path gives the same bytes */
+            prefill(&band.img, 0x33);
+            if ((st = remap_tiled(m, &cs, &band.img)) != FXD_OK) {
+                gerr("golden: %s [kernel %s]: fxd_remap_tile: %s\n", key, kernel,
+                     fxd_status_str(st));
+                ok = 0;
+            } else if (!tu_image_equal(&dst.img, &band.img)) {
+                gerr("golden: %s [kernel %s]: tiles differ from the whole frame\n", key, kernel);
+                ok = 0;
+            }
+        }
         if (!tu_image_guards_ok(&src) || !tu_image_guards_ok(&dst) || !tu_image_guards_ok(&band)) {
             gerr("golden: %s [kernel %s]: write outside the image\n", key, kernel);
             ok = 0;
@@ -640,6 +730,11 @@ static int run_vector(const gmap *gm, fxd_pixfmt fmt, int input, const char *ker
                      fxd_pixfmt_name(fmt), G.writing ? "" : ".", G.writing ? "" : kernel);
             dump_file(name, NULL, &dst.img);
         }
+    }
+    if (G.dump != NULL && input == IN_SCENE && fxd_pixfmt_is_422(fmt)) {
+        /* raw frames, for fxd-apply --src-format (scripts/make-golden.sh) */
+        snprintf(name, sizeof name, "in-%s.scene.%s", gm->stem, fxd_pixfmt_name(fmt));
+        dump_file(name, NULL, &src.img);
     }
     if (G.dump != NULL && input == IN_SCENE &&
         (fmt == FXD_PIX_RGB24 || (fmt == FXD_PIX_I420 && m->chroma.type != 0))) {
@@ -834,10 +929,10 @@ static void test_set_complete(void **state)
 #else
     const unsigned mesh_want = 0;
 #endif
-    if (plain != C_ALL || chroma != C_ALL || sitings != 0xEu || !example || !big ||
-        mesh != mesh_want) {
+    if (plain != C_ALL || chroma != C_ALL || sitings != (0xEu | 1u << FXD_SITING_422) ||
+        !example || !big || mesh != mesh_want) {
         print_error("golden set incomplete: plain %#x chroma %#x (want %#x), sitings %#x "
-                    "(want 0xe), example %u, u24 above 16 bits %d, mesh %#x (want %#x)\n",
+                    "(want 0x4000e), example %u, u24 above 16 bits %d, mesh %#x (want %#x)\n",
                     plain, chroma, C_ALL, sitings, example, big, mesh, mesh_want);
         fail();
     }

@@ -219,6 +219,50 @@ static void test_roundtrip(void **state)
     /* a tab and non-ASCII bytes inside the text (found by fuzz_lensfile) */
     strcpy(p.text, "bench\trig \xc3\xa9t\xc3\xa9");
     roundtrip(&L, &p);
+    /* li-li-tangent (an FDDLT calibration) with 10, 7 and 5 coefficients */
+    {
+        static const double lt[10] = { 0.19999999999999474, -0.019999999999984273, -1.1342742203518883e-14,
+                                       0.003999999999999979, -0.0020000000000001067, 0.04000000000000003,
+                                       -0.020000000000000535, 0.9986912, 0.99822, 1.7e-3 };
+        unsigned n;
+        for (n = 5; n <= 10; n += n == 5 ? 2 : 3) {
+            assert_int_equal(fxd_lens_init(&L, FXD_PROJ_ORTHOGRAPHIC, 6000, 4000, 2999.5, 1999.5, 1250,
+                                           102 * DEG), FXD_OK);
+            assert_int_equal(fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, lt, n), FXD_OK);
+            assert_int_equal(fxd_lens_set_distortion(&L, &d, NULL), FXD_OK);
+            strcpy(p.text, "fxd-calib FDDLT n=80 rms=8.73e-16mm fov=102deg fit=1.02e-12px");
+            p.source = FXD_LENS_CALIBRATED;
+            roundtrip(&L, &p);
+        }
+    }
+}
+
+/* A li-li-tangent lens file as written by hand. */
+static void test_parse_tangent(void **state)
+{
+    static const char text[] =
+        "fxdlens: 1\n"
+        "provenance: calibrated fxd-calib FDDLT\n"
+        "projection: orthographic\n"
+        "image_size: 6000x4000\n"
+        "focal: 1250\n"
+        "fov: 110\n"
+        "distortion: li-li-tangent\n"
+        "# k1 k2 k3 p1 p2 x0 z0 ax az as\n"
+        "coefficients: 0.2, -0.02, 0, 0.004, -0.002, 0.04, -0.02, 1.001, 0.999, 0.0005\n";
+    fxd_lens L;
+    fxd_lens_provenance p;
+    fxd_text_error e;
+    (void)state;
+    assert_int_equal(fxd_lensfile_parse(text, strlen(text), &L, &p, &e), FXD_OK);
+    assert_int_equal(L.proj, FXD_PROJ_ORTHOGRAPHIC);
+    assert_int_equal(L.dist.model, FXD_DIST_LI_LI_TANGENT);
+    assert_int_equal(L.dist.n, 10);
+    ASSERT_NEAR(L.dist.c[0], 0.2, 0);
+    ASSERT_NEAR(L.dist.c[5], 0.04, 0);
+    ASSERT_NEAR(L.dist.c[7], 1.001, 0);
+    ASSERT_NEAR(L.dist.c[9], 0.0005, 0);
+    ASSERT_NEAR(L.cx, 2999.5, 0);
 }
 
 static void test_write_errors(void **state)
@@ -263,6 +307,7 @@ static void test_write_errors(void **state)
 
 #define HEAD "fxdlens: 1\nprovenance: nominal\n"
 #define BODY "projection: equidistant\nimage_size: 640x480\nfocal: 200\nfov: 180\n"
+#define ORTHO "projection: orthographic\nimage_size: 640x480\nfocal: 200\nfov: 120\n"
 
 typedef struct bad_case {
     const char *text;
@@ -329,6 +374,18 @@ static const bad_case bad[] = {
     { HEAD BODY "distortion: kannala-brandt\ncoefficients: 0.1 0.2\n", FXD_E_PARSE, 8, "takes 4 coefficients" },
     { HEAD BODY "distortion: opencv\ncoefficients: 0.1 0.2 0 0 0 0\n", FXD_E_PARSE, 8, "4, 5, 8, 12 or 14" },
     { HEAD BODY "distortion: li-li\ncoefficients: 0.1 0.2 0 0\n", FXD_E_PARSE, 8, "takes 5" },
+    { HEAD BODY "distortion: li-li-tangent\ncoefficients: 0.1 0 0 0 0\n", FXD_E_MODEL, 6,
+      "li-li-tangent needs a fov below 180 deg" },
+    { HEAD ORTHO "distortion: li-li-tangent\ncoefficients: 0.1 0.2 0 0 0 0\n", FXD_E_PARSE, 8,
+      "li-li-tangent takes 5, 7 or 10 coefficients (k1 k2 k3 p1 p2 [x0 z0 [ax az as]]), not 6" },
+    { HEAD ORTHO "distortion: li-li-tangent\ncoefficients: 0.1 0 0 0 0 0 0 0 1 0\n", FXD_E_PARSE, 8,
+      "ax and az (coefficients 8 and 9) must be above 0" },
+    { HEAD ORTHO "distortion: li-li-tangent\ncoefficients: 0.1 0 0 0 0 0 0 1 -1 0\n", FXD_E_PARSE, 8,
+      "must be above 0" },
+    { HEAD ORTHO "distortion: li-li-tangent\ncoefficients: -0.2 0 0 0 0\n", FXD_E_MODEL, 8,
+      "folds back at theta = 40.72 deg" },
+    { HEAD ORTHO "distortion: li-li-tangent\ncoefficients: 0.1 0 0 nan 0\n", FXD_E_PARSE, 8, "" },
+    { HEAD ORTHO "distortion: li-li-tangents\n", FXD_E_PARSE, 7, "li-li, li-li-tangent)" },
     { HEAD BODY "distortion: kannala-brandt\ncoefficients: -0.3 0 0 0\n", FXD_E_MODEL, 8, "folds back at theta = 60.4 deg" },
     { HEAD BODY "distortion: none\ncoefficients: 0\n", FXD_E_PARSE, 8, "without a distortion model" },
     { HEAD "projection: equidistant\x01\n", FXD_E_PARSE, 3, "control byte 0x01" },
@@ -725,6 +782,7 @@ int main(void)
         cmocka_unit_test(test_example),
         cmocka_unit_test(test_syntax_variants),
         cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_parse_tangent),
         cmocka_unit_test(test_write_errors),
         cmocka_unit_test(test_rejections),
         cmocka_unit_test(test_limits),

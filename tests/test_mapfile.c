@@ -397,6 +397,123 @@ static void test_worked_example(void **state)
     free(buf);
 }
 
+/* ---- 4:2:2 chroma planes ----------------------------------------------------
+ * Siting FXD_SITING_422 (0x12) with a plane 2 chroma section of ceil(W/2)
+ * x H entries reading ceil(sw/2) x sh; plane ids and sitings must agree:
+ * plane 1 in a 4:2:2 map is FXD_E_MAP_CHROMA_PLANE, plane 2 elsewhere the
+ * invalid plane it always was (FXD_E_MAP_SECTION_PARAM). */
+static void tamper_map(const uint8_t *base, size_t len, const tamper *t, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        uint8_t *b = tu_aligned_copy(base, len);
+        int st;
+        if (t[i].bytes == 1)
+            b[t[i].off] = (uint8_t)t[i].value;
+        else if (t[i].bytes == 2)
+            tu_put16(b + t[i].off, t[i].value);
+        else
+            tu_put32(b + t[i].off, t[i].value);
+        if (t[i].fix_crc)
+            tu_map_fix_crc(b, len);
+        st = open_status(b, len);
+        if (st != t[i].expect)
+            print_error("%s: got %s (%d), want %s (%d)\n", t[i].what, fxd_status_str(st), st,
+                        fxd_status_str(t[i].expect), t[i].expect);
+        assert_int_equal(st, t[i].expect);
+        free(b);
+    }
+}
+
+static void test_chroma422(void **state)
+{
+    const tamper dense[] = {
+        {"4:2:2 map opens", FXD_MAP_OFF_VMINOR, 2, 0, 1, FXD_OK},
+        /* plane 2 outside a 4:2:2 map is an invalid plane, as before 4:2:2 */
+        {"4:2:0 siting on a plane 2 chroma", FXD_MAP_OFF_SITING, 1, FXD_SITING_LEFT, 1,
+         FXD_E_MAP_SECTION_PARAM},
+        {"siting none with a 4:2:2 chroma", FXD_MAP_OFF_SITING, 1, 0, 1, FXD_E_MAP_SECTION_PARAM},
+        {"siting 0x13", FXD_MAP_OFF_SITING, 1, 0x13, 1, FXD_E_MAP_HEADER},
+        {"siting 0x02 | 0x20", FXD_MAP_OFF_SITING, 1, 0x22, 1, FXD_E_MAP_HEADER},
+        {"plane 1 in a 4:2:2 map", SECT(1) + FXD_MAP_SOFF_PLANE, 2, 1, 1, FXD_E_MAP_CHROMA_PLANE},
+        {"plane 3", SECT(1) + FXD_MAP_SOFF_PLANE, 2, 3, 1, FXD_E_MAP_SECTION_PARAM},
+        {"4:2:2 chroma, half height", SECT(1) + FXD_MAP_SOFF_HEIGHT, 4, 2, 1,
+         FXD_E_MAP_SECTION_PARAM},
+        {"4:2:2 chroma, full width", SECT(1) + FXD_MAP_SOFF_WIDTH, 4, 6, 1, FXD_E_MAP_SECTION_PARAM},
+        {"luma as plane 2", SECT(0) + FXD_MAP_SOFF_PLANE, 2, 2, 1, FXD_E_MAP_SECTION_PARAM},
+    };
+    fxd_mapgen_opts o = fxd_mapgen_opts_default();
+    fxd_mesh_opts mo = fxd_mesh_opts_default();
+    uint8_t *buf = NULL, *b, *b420;
+    size_t len, len420;
+    fxd_map m;
+    (void)state;
+
+    o.siting = FXD_SITING_422;
+    o.text = "tool: test\n";
+    assert_int_equal(fxd_mapgen_build(6, 4, 8, 6, shrink_hole, NULL, &o, &buf, &len), FXD_OK);
+    b = tu_aligned_copy(buf, len);
+    free(buf);
+    assert_int_equal(fxd_map_open(&m, b, len), FXD_OK);
+    assert_int_equal(m.chroma_siting, FXD_SITING_422);
+    assert_int_equal(m.version_minor, FXD_MAP_VERSION_MINOR);
+    assert_int_equal(m.chroma.width, 3);
+    assert_int_equal(m.chroma.height, 4);
+    assert_int_equal(m.chroma.src_width, 4);
+    assert_int_equal(m.chroma.src_height, 6);
+    {
+        fxd_map_section sec;
+        assert_int_equal(fxd_map_section_get(&m, 1, &sec), FXD_OK);
+        assert_int_equal(sec.plane, FXD_PLANE_CHROMA422);
+    }
+    /* chroma site (i, j) is luma site (2i, j), source ((sx)/2, sy): entry (1, 1)
+     * holds ((0.75 * 2 + 0.6) / 2, 0.8 + 0.3) in Q.8 */
+    {
+        const uint8_t *e = m.chroma.entries + m.chroma.row_bytes + m.chroma.entry_size;
+        assert_int_equal(e[0] | e[1] << 8, 269);  /* 1.05 * 256 = 268.8 */
+        assert_int_equal(e[2] | e[3] << 8, 282);  /* 1.1 * 256 = 281.6 */
+    }
+    tamper_map(b, len, dense, sizeof dense / sizeof dense[0]);
+    /* a 4:2:0 map with the 4:2:2 siting: refused, not misread */
+    b420 = make_map(FXD_KIND_COORD, FXD_SITING_CENTER, "tool: test\n", &len420);
+    {
+        const tamper t[] = {
+            {"4:2:2 siting on a plane 1 chroma", FXD_MAP_OFF_SITING, 1, FXD_SITING_422, 1,
+             FXD_E_MAP_CHROMA_PLANE},
+        };
+        tamper_map(b420, len420, t, 1);
+    }
+    free(b420);
+    free(b);
+
+    /* mesh: MESH and SPANS of the chroma plane must both be plane 2 */
+    mo.siting = FXD_SITING_422;
+    mo.step = 2;
+    assert_int_equal(fxd_mapgen_mesh(6, 4, 8, 6, shrink_hole, NULL, &mo, &buf, &len, NULL), FXD_OK);
+    b = tu_aligned_copy(buf, len);
+    free(buf);
+    assert_int_equal(fxd_map_open(&m, b, len), FXD_OK);
+    assert_int_equal(m.chroma.type, FXD_SECT_MESH);
+    assert_int_equal(m.chroma.height, 4);
+    assert_int_equal(m.version_minor, FXD_MAP_VERSION_MINOR_MESH);
+    {
+        const tamper t[] = {
+            {"chroma SPANS as plane 1", SECT(3) + FXD_MAP_SOFF_PLANE, 2, 1, 1, FXD_E_MAP_CHROMA_PLANE},
+            {"chroma MESH as plane 1", SECT(2) + FXD_MAP_SOFF_PLANE, 2, 1, 1, FXD_E_MAP_CHROMA_PLANE},
+            {"4:2:0 siting on a 4:2:2 mesh", FXD_MAP_OFF_SITING, 1, FXD_SITING_CENTER, 1,
+             FXD_E_MAP_SECTION_PARAM},
+        };
+        tamper_map(b, len, t, sizeof t / sizeof t[0]);
+    }
+    free(b);
+
+    /* generators: a source narrower than 3 has no 4:2:2 chroma plane */
+    assert_int_equal(fxd_mapgen_build(6, 4, 2, 6, shrink_hole, NULL, &o, &buf, &len), FXD_E_ARG);
+    /* one source row is too few for luma anyway; two are enough for 4:2:2 */
+    assert_int_equal(fxd_mapgen_build(6, 4, 8, 2, shrink_hole, NULL, &o, &buf, &len), FXD_OK);
+    free(buf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -410,6 +527,7 @@ int main(void)
         cmocka_unit_test(test_arguments_and_alignment),
         cmocka_unit_test(test_read_only_in_place),
         cmocka_unit_test(test_worked_example),
+        cmocka_unit_test(test_chroma422),
     };
     return cmocka_run_group_tests_name("mapfile", tests, NULL, NULL);
 }

@@ -336,6 +336,132 @@ static void check_positions(const tmesh *m, tu_rng *r)
 static const fxd_pixfmt all_formats[] = { FXD_PIX_GRAY8, FXD_PIX_RGB24, FXD_PIX_RGBA,
                                           FXD_PIX_NV12, FXD_PIX_I420 };
 
+/* ---- The fused SIMD mesh kernels against the scalar path ------------------- */
+
+/* One plane of n-channel pixels at an odd offset in an exactly sized
+ * buffer (reads past it are AddressSanitizer's to catch). */
+typedef struct fplane {
+    uint8_t *mem, *p;
+    size_t ss, len;
+} fplane;
+
+static void fplane_alloc(fplane *f, uint32_t w, uint32_t h, unsigned nch, size_t pad, unsigned off,
+                         tu_rng *r)
+{
+    size_t i;
+    f->ss = (size_t)w * nch + pad;
+    f->len = off + (size_t)(h - 1u) * f->ss + (size_t)w * nch;
+    f->mem = malloc(f->len);
+    assert_non_null(f->mem);
+    for (i = 0; i < f->len; i++)
+        f->mem[i] = (uint8_t)tu_rng_u32(r);
+    f->p = f->mem + off;
+}
+
+/* A one-plane mesh: F, s, vertex format given; sizes, vertices, spans
+ * (holes, empty and full rows) random. */
+static void make_fused_mesh(tmesh *m, tu_rng *r, unsigned F, unsigned s, unsigned vfmt, uint32_t ow,
+                            uint32_t oh)
+{
+    fxd_mesh_plane_desc d;
+    tplane *t = &m->p[0];
+    /* s16 vertices span +-2^(15-F) pixels: sources within them */
+    const uint32_t smax = vfmt == FXD_EFMT_VERTEX_S16 ? (F >= 7u ? 100u : 250u) : 400u;
+    uint32_t ns;
+    memset(m, 0, sizeof *m);
+    m->F = F;
+    m->ow = ow;
+    m->oh = oh;
+    m->sw = 2u + tu_rng_below(r, smax - 1u);
+    m->sh = 2u + tu_rng_below(r, tu_rng_below(r, 4) == 0 ? 4u : smax - 1u);
+    m->np = 1;
+    t->w = ow;
+    t->h = oh;
+    t->sw = m->sw;
+    t->sh = m->sh;
+    t->s = s;
+    t->gw = grid_dim(ow, s);
+    t->gh = grid_dim(oh, s);
+    t->vfmt = vfmt;
+    t->v = malloc((size_t)t->gw * t->gh * 2u * sizeof *t->v);
+    assert_non_null(t->v);
+    random_vertices(t, F, r, tu_rng_below(r, 4) == 0,
+                    vfmt == FXD_EFMT_VERTEX_S16 ? 32768 : vlimit(F));
+    random_spans(t, r, &ns);
+    d.step = s;
+    d.vertex_format = vfmt;
+    d.vertices = t->v;
+    d.span_count = t->cnt;
+    d.spans = t->spans;
+    assert_int_equal(fxd_mesh_write(ow, oh, m->sw, m->sh, F, FXD_SITING_NONE, &d, NULL,
+                                    "made: test_mesh\n", &m->buf, &m->len),
+                     FXD_OK);
+    assert_int_equal(fxd_map_open(&m->map, m->buf, m->len), FXD_OK);
+}
+
+/*
+ * Every SIMD kernel of the build and CPU (its fused mesh kernels, their
+ * leading and trailing pixels on the chunked path) against
+ * FXD_KERNEL_SCALAR, by memcmp of whole destination buffers (row pads
+ * included): every F, s, vertex format and channel count, output widths
+ * 1..67 and wider rows (several stretches, vertex rows ending mid-vector),
+ * odd strides and offsets, random bands, spans with holes.
+ */
+static void test_fused_matches_scalar(void **state)
+{
+    static const fxd_kernel simd[] = { FXD_KERNEL_SSE2, FXD_KERNEL_AVX2, FXD_KERNEL_NEON };
+    tu_rng r;
+    unsigned iter, ran = 0;
+    (void)state;
+    tu_rng_seed(&r, 20261212);
+    for (iter = 0; iter < 4u * 5u * 2u * 4u * 3u; iter++) {
+        const unsigned F = 5u + iter % 4u, s = 2u + iter / 4u % 5u;
+        const unsigned vfmt = iter / 20u % 2u ? FXD_EFMT_VERTEX_S24 : FXD_EFMT_VERTEX_S16;
+        const unsigned nch = 1u + iter / 40u % 4u;
+        const uint32_t ow = iter % 7u == 6u ? 68u + tu_rng_below(&r, 2400) : 1u + iter / 4u % 67u;
+        const uint32_t oh = 1u + tu_rng_below(&r, 9);
+        const uint8_t fill[4] = { 16, 128, 128, 255 };
+        tmesh m;
+        fplane src, ref, out;
+        unsigned k;
+        uint32_t y0, y1, y;
+        make_fused_mesh(&m, &r, F, s, vfmt, ow, oh);
+        fplane_alloc(&src, m.sw, m.sh, nch, tu_rng_below(&r, 5), 1u + tu_rng_below(&r, 3), &r);
+        fplane_alloc(&ref, ow, oh, nch, 1u + tu_rng_below(&r, 3), tu_rng_below(&r, 2), &r);
+        out.mem = malloc(ref.len);
+        assert_non_null(out.mem);
+        y0 = tu_rng_below(&r, oh);
+        y1 = y0 + 1u + tu_rng_below(&r, oh - y0);
+        assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_SCALAR), FXD_OK);
+        assert_int_equal(fxd_remap_plane_u8(&m.map.full, nch, src.p, src.ss, ref.p, ref.ss, fill,
+                                            y0, y1),
+                         FXD_OK);
+        for (k = 0; k < sizeof simd / sizeof simd[0]; k++) {
+            if (fxd_remap_set_kernel(simd[k]) != FXD_OK)
+                continue;
+            /* the same starting bytes as the reference's buffer had */
+            memcpy(out.mem, ref.mem, ref.len);
+            for (y = y0; y < y1; y++) /* and the rows to write scrambled */
+                memset(out.mem + (ref.p - ref.mem) + (size_t)y * ref.ss, 0x5A, (size_t)ow * nch);
+            assert_int_equal(fxd_remap_plane_u8(&m.map.full, nch, src.p, src.ss,
+                                                out.mem + (ref.p - ref.mem), ref.ss, fill, y0, y1),
+                             FXD_OK);
+            if (memcmp(out.mem, ref.mem, ref.len) != 0)
+                fail_msg("%s: F %u s %u %s nch %u %ux%u from %ux%u, rows %u..%u: differs",
+                         fxd_remap_kernel_name(), F, s, vfmt == FXD_EFMT_VERTEX_S16 ? "s16" : "s24",
+                         nch, ow, oh, m.sw, m.sh, y0, y1);
+            ran++;
+        }
+        free(src.mem);
+        free(ref.mem);
+        free(out.mem);
+        free_tmesh(&m);
+    }
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);
+    if (ran == 0u)
+        print_message("no SIMD kernel in this build: nothing compared\n");
+}
+
 static void test_matches_dense_reference(void **state)
 {
     static const fxd_kernel kernels[] = { FXD_KERNEL_SCALAR, FXD_KERNEL_SSE2, FXD_KERNEL_AVX2,
@@ -1145,6 +1271,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_matches_dense_reference),
+        cmocka_unit_test(test_fused_matches_scalar),
         cmocka_unit_test(test_spans_fill),
         cmocka_unit_test(test_banding),
         cmocka_unit_test(test_no_read_outside),

@@ -616,6 +616,159 @@ static void test_selection(void **state)
 }
 
 
+/* ---- packed 4:2:2 ------------------------------------------------------------
+ * YUYV and UYVY frames through fxd_remap: every SIMD kernel against the
+ * scalar one, byte for byte, over whole packed rows (both lanes and, for
+ * an odd width, the last macropixel's padding byte, which must keep its canary).
+ * The source plane ends at a PROT_NONE page, rows have odd pads, the
+ * destinations odd offsets and canaries. Every map kind, dense and mesh.
+ */
+static void check_packed(const fxd_map *map, fxd_pixfmt fmt, tu_rng *r, const char *what)
+{
+    const uint32_t sw = map->src_width, sh = map->src_height, ow = map->out_width,
+                   oh = map->out_height;
+    const size_t srow = 4u * (size_t)((sw + 1u) / 2u), drow = 4u * (size_t)((ow + 1u) / 2u);
+    const size_t ss = srow + (tu_rng_below(r, 2) ? 0 : 1 + 2 * tu_rng_below(r, 5));
+    const size_t ds = drow + 1 + tu_rng_below(r, 7);
+    const size_t slen = (size_t)(sh - 1u) * ss + srow, dlen = (size_t)oh * ds;
+    fxd_fill fill;
+    gpage src;
+    tu_buf ref, out;
+    fxd_const_image cs;
+    fxd_image di;
+    size_t i, k;
+    uint32_t y, y0;
+
+    for (i = 0; i < 3; i++)
+        fill.v[i] = (uint8_t)tu_rng_u32(r);
+    fill.v[3] = 0;
+    gpage_alloc(&src, slen);
+    for (i = 0; i < slen; i++)
+        src.p[i] = (uint8_t)tu_rng_u32(r);
+    memset(&cs, 0, sizeof cs);
+    cs.fmt = fmt;
+    cs.width = sw;
+    cs.height = sh;
+    cs.data[0] = src.p;
+    cs.stride[0] = ss;
+    tu_buf_alloc(&ref, dlen + 15, TU_CANARY);
+    tu_buf_alloc(&out, dlen + 15, TU_CANARY);
+    memset(&di, 0, sizeof di);
+    di.fmt = fmt;
+    di.width = ow;
+    di.height = oh;
+    di.stride[0] = ds;
+    di.data[0] = ref.p + 1 + (dlen & 7u);
+
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_SCALAR), FXD_OK);
+    assert_int_equal(fxd_remap(map, &cs, &di, &fill, 0, oh), FXD_OK);
+    for (y = 0; y < oh; y++) {
+        for (i = drow; i < ds; i++)
+            assert_int_equal(di.data[0][y * ds + i], TU_CANARY);
+        if (ow & 1u) /* the padding Y of the last macropixel: untouched */
+            assert_int_equal(di.data[0][y * ds + drow - (fmt == FXD_PIX_YUYV ? 2u : 1u)],
+                             TU_CANARY);
+    }
+    for (k = 0; k < NKERNELS; k++) {
+        const uint8_t *a = di.data[0];
+        fxd_image dk = di;
+        if (fxd_remap_set_kernel(simd_kernels[k]) != FXD_OK)
+            continue;
+        memset(out.p, TU_CANARY, out.len);
+        dk.data[0] = out.p + 1 + (dlen & 7u) + (k & 1u);
+        /* two bands: [0, y0) and [y0, oh) */
+        y0 = oh > 1u ? 1u + tu_rng_below(r, oh - 1u) : oh;
+        assert_int_equal(fxd_remap(map, &cs, &dk, &fill, 0, y0), FXD_OK);
+        if (y0 < oh)
+            assert_int_equal(fxd_remap(map, &cs, &dk, &fill, y0, oh), FXD_OK);
+        for (y = 0; y < oh; y++) {
+            const uint8_t *b = dk.data[0] + y * ds;
+            if (memcmp(a + y * ds, b, ds) != 0) {
+                size_t x = 0;
+                while (a[y * ds + x] == b[x])
+                    x++;
+                print_error("%s: kernel %s, %s %s F=%u efmt %u/%u, %ux%u from %ux%u: row %u "
+                            "byte %zu is %u, scalar %u\n",
+                            what, kernel_names[simd_kernels[k]], fxd_pixfmt_name(fmt),
+                            map->full.type == FXD_SECT_MESH ? "mesh"
+                            : map->full.type == FXD_SECT_COORD ? "coord" : "weights",
+                            map->full.frac_bits, map->full.entry_format, map->chroma.entry_format,
+                            ow, oh, sw, sh, y, x, b[x], a[y * ds + x]);
+                fail();
+            }
+        }
+        assert_true(tu_buf_guards_ok(&out));
+    }
+    assert_true(tu_buf_guards_ok(&ref));
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);
+    tu_buf_free(&ref);
+    tu_buf_free(&out);
+    gpage_free(&src);
+}
+
+/* Every width 1..67, both byte orders, every dense kind, random and smooth. */
+static void test_packed422_widths(void **state)
+{
+    tu_rng r;
+    uint32_t w;
+    size_t k;
+    (void)state;
+    if (!have_simd())
+        skip();
+    tu_rng_seed(&r, 422);
+    for (w = 1; w <= 67; w++) {
+        for (k = 0; k < NKINDS; k++) {
+            int smooth;
+            for (smooth = 0; smooth < 2; smooth++) {
+                uint32_t oh = 1 + tu_rng_below(&r, 4);
+                uint32_t sw = 3 + tu_rng_below(&r, smooth ? 80 : 40);
+                uint32_t sh = 2 + tu_rng_below(&r, smooth ? 30 : 12);
+                fxd_pixfmt fmt = (w + k + (unsigned)smooth) % 2u ? FXD_PIX_YUYV : FXD_PIX_UYVY;
+                coord_ctx c;
+                built b;
+                if (kinds[k].efmt == FXD_EFMT_COORD_U24 && tu_rng_below(&r, 4) == 0)
+                    sw = 513 + tu_rng_below(&r, 300); /* u24 needed at F = 8, chroma too */
+                coord_init(&c, smooth, w, oh, sw, sh, (uint32_t)(w * 17 + k * 3 + 1), &r);
+                if (!build(&b, w, oh, sw, sh, &kinds[k], FXD_SITING_422, &c))
+                    continue;
+                check_packed(&b.map, fmt, &r, smooth ? "422 smooth" : "422 random");
+                free(b.buf);
+            }
+        }
+    }
+}
+
+/* Mesh maps with a 4:2:2 chroma plane: every step and F, both byte orders,
+ * widths that end mid-chunk, rows with holes (several spans). */
+static void test_packed422_mesh(void **state)
+{
+    tu_rng r;
+    unsigned trial;
+    (void)state;
+    if (!have_simd())
+        skip();
+    tu_rng_seed(&r, 4222);
+    for (trial = 0; trial < 40; trial++) {
+        fxd_mesh_opts o = fxd_mesh_opts_default();
+        uint32_t ow = 1 + tu_rng_below(&r, 150), oh = 1 + tu_rng_below(&r, 9);
+        uint32_t sw = 3 + tu_rng_below(&r, 200), sh = 2 + tu_rng_below(&r, 60);
+        coord_ctx c;
+        built b;
+        coord_init(&c, 1, ow, oh, sw, sh, 900u + trial, &r);
+        c.invalid_per_256 = 0; /* a mesh wants a smooth field: holes only */
+        o.frac_bits = 5u + trial % 4u;
+        o.step = 2u + trial % 5u;
+        o.siting = FXD_SITING_422;
+        assert_int_equal(fxd_mapgen_mesh(ow, oh, sw, sh, test_coord, &c, &o, &b.buf, &b.len, NULL),
+                         FXD_OK);
+        assert_int_equal(fxd_map_open(&b.map, b.buf, b.len), FXD_OK);
+        assert_int_equal(b.map.chroma.type, FXD_SECT_MESH);
+        check_packed(&b.map, trial % 2u ? FXD_PIX_YUYV : FXD_PIX_UYVY, &r, "422 mesh");
+        free(b.buf);
+    }
+}
+
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -627,6 +780,8 @@ int main(void)
         cmocka_unit_test(test_seams),
         cmocka_unit_test(test_invalid_and_extremes),
         cmocka_unit_test(test_formats),
+        cmocka_unit_test(test_packed422_widths),
+        cmocka_unit_test(test_packed422_mesh),
     };
     return cmocka_run_group_tests_name("simd", tests, NULL, NULL);
 }

@@ -1779,6 +1779,116 @@ static void test_lens_view_help(void **state)
     assert_true(file_has(P("help.txt"), "--quad"));
 }
 
+/* ---- packed 4:2:2 ------------------------------------------------------------
+ * fxd-map gen --chroma 422 (dense and mesh), fxd-map info, and fxd-apply
+ * --src-format yuyv|uyvy on raw frames, compared with the in-process remap. */
+static void check_raw422(const char *map_path, fxd_pixfmt fmt, const char *in_path,
+                         const char *out_path, unsigned frames, const fxd_fill *fill)
+{
+    loaded_map m;
+    size_t ilen, olen, ib, ob;
+    uint8_t *in, *out, *ref;
+    unsigned f;
+    load_map(&m, map_path);
+    ib = fxd_image_packed_size(fmt, m.map.src_width, m.map.src_height);
+    ob = fxd_image_packed_size(fmt, m.map.out_width, m.map.out_height);
+    in = slurp(in_path, &ilen);
+    out = slurp(out_path, &olen);
+    assert_int_equal(ilen, ib * frames);
+    assert_int_equal(olen, ob * frames);
+    ref = malloc(ob);
+    assert_non_null(ref);
+    for (f = 0; f < frames; f++) {
+        fxd_image si, di;
+        fxd_const_image cs;
+        fxd_fill def = fxd_fill_default(fmt);
+        const fxd_fill *use = fill != NULL ? fill : &def;
+        memset(ref, use->v[0], ob); /* the tool's unpaired Y of an odd width */
+        assert_int_equal(fxd_image_wrap_packed(&si, fmt, m.map.src_width, m.map.src_height,
+                                               in + f * ib), FXD_OK);
+        assert_int_equal(fxd_image_wrap_packed(&di, fmt, m.map.out_width, m.map.out_height, ref),
+                         FXD_OK);
+        cs = fxd_image_const(&si);
+        assert_int_equal(fxd_remap_frame(&m.map, &cs, &di, use), FXD_OK);
+        assert_memory_equal(ref, out + f * ob, ob);
+    }
+    free(ref);
+    free(in);
+    free(out);
+    free_map(&m);
+}
+
+static void test_packed422_apply(void **state)
+{
+    loaded_map m;
+    size_t n = fxd_image_packed_size(FXD_PIX_YUYV, 61, 40) * 3u, i;
+    uint8_t *raw = malloc(n);
+    uint32_t x = 12345u;
+    fxd_fill fill = {{200, 30, 220, 0}};
+    (void)state;
+    NEED_BIN();
+    assert_non_null(raw);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("p422.fxdmap"), "--src",
+                              "61x40", "--fov", "185", "--out", "47x30", "--hfov", "100",
+                              "--chroma", "422", NULL), 0);
+    assert_true(err_has("chroma plane for 422"));
+    load_map(&m, P("p422.fxdmap"));
+    assert_int_equal(m.map.chroma_siting, FXD_SITING_422);
+    assert_int_equal(m.map.chroma.width, 24);
+    assert_int_equal(m.map.chroma.height, 30);
+    assert_int_equal(m.map.chroma.src_width, 31);
+    assert_int_equal(m.map.chroma.src_height, 40);
+    free_map(&m);
+    assert_int_equal(run_tool(NULL, P("info.txt"), "fxd-map", "info", P("p422.fxdmap"), NULL), 0);
+    assert_true(file_has(P("info.txt"), "chroma siting: 422"));
+    assert_true(file_has(P("info.txt"), "plane chroma 4:2:2 (2)"));
+    assert_true(file_has(P("info.txt"), "24x30 entries"));
+    assert_true(file_has(P("info.txt"), "chroma 422"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("p422m.fxdmap"), "--src",
+                              "61x40", "--fov", "185", "--out", "47x30", "--hfov", "100",
+                              "--chroma", "422", "--kind", "mesh", "--mesh-tolerance", "2", NULL),
+                     0);
+    load_map(&m, P("p422m.fxdmap"));
+    assert_int_equal(m.map.chroma.type, FXD_SECT_MESH);
+    assert_int_equal(m.map.chroma.height, 30);
+    free_map(&m);
+
+    for (i = 0; i < n; i++) {
+        x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+        raw[i] = (uint8_t)(x >> 24);
+    }
+    spit(P("in.yuyv"), raw, n);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("p422.fxdmap"), "--src-format",
+                              "yuyv", "-i", P("in.yuyv"), "-o", P("out.yuyv"), NULL), 0);
+    assert_true(err_has("3 frames in, 3 frames out"));
+    check_raw422(P("p422.fxdmap"), FXD_PIX_YUYV, P("in.yuyv"), P("out.yuyv"), 3, NULL);
+    /* UYVY on stdin, a fill, three threads; the mesh map */
+    assert_int_equal(run_tool(P("in.yuyv"), P("out.uyvy"), "fxd-apply", "-m", P("p422m.fxdmap"),
+                              "--src-format", "uyvy", "--fill", "200,30,220", "--threads", "3",
+                              NULL), 0);
+    check_raw422(P("p422m.fxdmap"), FXD_PIX_UYVY, P("in.yuyv"), P("out.uyvy"), 3, &fill);
+    /* a 4:2:0 map, a truncated frame, an unknown format */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("p420.fxdmap"), "--src",
+                              "61x40", "--out", "47x30", "--chroma", "jpeg", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("p420.fxdmap"), "--src-format",
+                              "yuyv", "-i", P("in.yuyv"), "-o", P("bad.yuyv"), NULL), 4);
+    assert_true(err_has("--chroma 422"));
+    assert_false(exists(P("bad.yuyv")));
+    spit(P("short.yuyv"), raw, n - 7u);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("p422.fxdmap"), "--src-format",
+                              "yuyv", "-i", P("short.yuyv"), "-o", P("bad.yuyv"), NULL), 3);
+    assert_true(err_has("inside frame 3"));
+    assert_false(exists(P("bad.yuyv")));
+    assert_int_equal(count_entries(g_dir, 0), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("p422.fxdmap"), "--src-format",
+                              "i422", "-i", P("in.yuyv"), NULL), 1);
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-apply", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "--src-format"));
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-map", "gen", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "422: a 4:2:2 chroma plane"));
+    free(raw);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1806,6 +1916,7 @@ int main(void)
         cmocka_unit_test(test_quad_dual_fit),
         cmocka_unit_test(test_detect_preview),
         cmocka_unit_test(test_lens_view_help),
+        cmocka_unit_test(test_packed422_apply),
     };
     return cmocka_run_group_tests_name("tools", tests, group_setup, group_teardown);
 }

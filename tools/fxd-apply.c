@@ -5,7 +5,8 @@
  *
  * The input kind is taken from its first byte ('Y' of "YUV4MPEG2", 'P' of
  * P5/P6, 0x89 of the PNG signature), peeked with getc/ungetc so that stdin
- * works without seeking. Images are read whole; streams frame by frame.
+ * works without seeking; --src-format yuyv|uyvy reads raw packed 4:2:2
+ * frames instead (a camera's V4L2 dump, ffmpeg's rawvideo yuyv422/uyvy422). Images are read whole; streams frame by frame.
  * The remapping is fxd_remap over row bands (tools/common/bands.c: one
  * band per thread, --threads, the same bytes for any count); files are
  * src/io's. A thin tool.
@@ -37,15 +38,24 @@
 #define PROGRESS_PERIOD 0.25 /* seconds between tty status updates */
 
 static const char help_text[] =
-    "Usage: fxd-apply -m MAP [-i IN] [-o OUT] [--fill V0,V1,V2[,V3]] [--threads N] [--quiet]\n"
+    "Usage: fxd-apply -m MAP [-i IN] [-o OUT] [--src-format yuyv|uyvy] [--fill V0,V1,V2[,V3]]\n"
+    "                 [--threads N] [--quiet]\n"
     "\n"
     "Dewarp an image or a Y4M video stream through a map made by fxd-map.\n"
     "\n"
     "  -m, --map MAP        the map file (required)\n"
     "  -i, --input IN       input file, '-' for stdin (default '-')\n"
     "  -o, --output OUT     output file, '-' for stdout (default '-')\n"
+    "  --src-format FMT     yuyv or uyvy: the input is raw packed 4:2:2 frames\n"
+    "                       (4 * ceil(W/2) bytes a row, H rows, back to back, no\n"
+    "                       header), remapped natively; the output is raw frames of\n"
+    "                       the same format at the map's output size. The map needs\n"
+    "                       a 4:2:2 chroma plane (fxd-map gen --chroma 422). With an\n"
+    "                       odd output width each row's last, unpaired Y byte is the\n"
+    "                       fill Y.\n"
     "  --fill V0,V1,V2[,V3] values (0..255) for output pixels with no source:\n"
     "                       R,G,B[,A] for images (gray uses V0), Y,U,V for Y4M\n"
+    "                       and raw 4:2:2\n"
     "                       (default black: 0,0,0 with alpha 255; Y4M 16,128,128)\n"
     "  --threads N          remap each image or frame as N row bands on N threads\n"
     "                       (1..256, default 1); the output is the same for any N\n"
@@ -73,17 +83,21 @@ static const char help_text[] =
     "Examples:\n"
     "  fxd-apply -m view.fxdmap -i fisheye.png -o view.png\n"
     "  fxd-apply -m view.fxdmap -i clip.y4m -o view.y4m --threads 2\n"
+    "  fxd-map gen --src 1280x960 --fov 180 --out 1280x720 --chroma 422 -o cam.fxdmap\n"
+    "  fxd-apply -m cam.fxdmap --src-format yuyv -i cam.yuyv -o view.yuyv\n"
+    "  ffmpeg -i in.mp4 -pix_fmt yuyv422 -f rawvideo - | fxd-apply -m cam.fxdmap \\\n"
+    "    --src-format yuyv | ffmpeg -f rawvideo -pix_fmt yuyv422 -s 1280x720 -i - out.mp4\n"
     "  fxd-map --src 1920x1080 --fov 180 --out 1280x720 --chroma mpeg2 -o v.fxdmap\n"
     "  ffmpeg -i in.mp4 -pix_fmt yuv420p -f yuv4mpegpipe - \\\n"
     "    | fxd-apply -m v.fxdmap | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
     "\n";
 
-enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP };
+enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP, F_SRC_FORMAT };
 
 static const tool_flag flags[] = {
     { "map", 'm', 1, F_MAP }, { "input", 'i', 1, F_INPUT }, { "output", 'o', 1, F_OUTPUT },
     { "fill", 0, 1, F_FILL }, { "threads", 0, 1, F_THREADS }, { "quiet", 'q', 0, F_QUIET },
-    { "help", 'h', 0, F_HELP },
+    { "help", 'h', 0, F_HELP }, { "src-format", 0, 1, F_SRC_FORMAT },
     { NULL, 0, 0, 0 }
 };
 
@@ -93,6 +107,7 @@ typedef struct apply_ctx {
     uint8_t fill_v[4];
     unsigned fill_n;        /* 0: library default */
     unsigned threads;       /* row bands per frame */
+    fxd_pixfmt raw_fmt;     /* --src-format: FXD_PIX_YUYV / _UYVY, or NONE */
     bands_pool *pool;       /* started once, used for every frame */
     int quiet;
 } apply_ctx;
@@ -363,9 +378,9 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
             if (st == FXD_E_TRUNCATED) {
                 if (af.tmp_path == NULL)
                     rc = tool_fail(TOOL_EXIT_INPUT, "%s: stream truncated inside frame %llu: "
-                                   "%llu whole frames written to stdout", in_name(c),
+                                   "%llu whole frames written to %s", in_name(c),
                                    (unsigned long long)r.frames + 1,
-                                   (unsigned long long)out_frames);
+                                   (unsigned long long)out_frames, out_name(c));
                 else
                     rc = tool_fail(TOOL_EXIT_INPUT, "%s: stream truncated inside frame %llu: "
                                    "%llu whole frames were written, then discarded: %s is "
@@ -423,6 +438,112 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
     return TOOL_EXIT_OK;
 }
 
+/* ---- Raw packed 4:2:2 frames ---------------------------------------------------- */
+
+static const char *const raw_names[] = { "yuyv", "uyvy", NULL };
+static const fxd_pixfmt raw_values[] = { FXD_PIX_YUYV, FXD_PIX_UYVY };
+
+static int apply_raw(apply_ctx *c, FILE *fp)
+{
+    const fxd_pixfmt fmt = c->raw_fmt;
+    const size_t ib = fxd_image_packed_size(fmt, c->map.src_width, c->map.src_height);
+    const size_t ob = fxd_image_packed_size(fmt, c->map.out_width, c->map.out_height);
+    fxd_atomic_file af;
+    fxd_fill fill;
+    progress pg;
+    uint8_t *ibuf, *obuf;
+    uint64_t in_frames = 0, out_frames = 0;
+    int st, rc = TOOL_EXIT_OK, e;
+
+    if (c->map.chroma.type == 0u || !FXD_SITING_IS_422(c->map.chroma_siting))
+        return tool_fail(TOOL_EXIT_MISMATCH, "%s input needs a map with a 4:2:2 chroma plane "
+                         "but this one has %s; regenerate with fxd-map gen --chroma 422",
+                         fxd_pixfmt_name(fmt), c->map.chroma.type == 0u ? "no chroma plane"
+                         : "a 4:2:0 one");
+    if (ib == 0u || ob == 0u)
+        return tool_fail(TOOL_EXIT_INTERNAL, "frame size overflows");
+    fill = make_fill(c, fmt);
+    ibuf = malloc(ib);
+    obuf = malloc(ob);
+    if (ibuf == NULL || obuf == NULL) {
+        free(ibuf);
+        free(obuf);
+        return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
+    }
+    memset(obuf, fill.v[0], ob); /* the core leaves an odd width's unpaired Y as it was */
+    st = fxd_atomic_open(&af, c->out_path);
+    if (st != FXD_OK) {
+        e = errno;
+        free(ibuf);
+        free(obuf);
+        return output_error(c, st, e);
+    }
+    memset(&pg, 0, sizeof pg);
+    pg.quiet = c->quiet;
+    pg.tty = isatty(fileno(stderr));
+    pg.t0 = pg.last = tool_now();
+
+    for (;;) {
+        fxd_image si, di;
+        fxd_const_image cs;
+        size_t got = fread(ibuf, 1, ib, fp);
+        if (got == 0u && !ferror(fp))
+            break;
+        if (got != ib) {
+            e = errno;
+            progress_break(&pg);
+            if (ferror(fp))
+                rc = tool_fail(TOOL_EXIT_INPUT, "%s: read error in frame %llu: %s (%llu whole "
+                               "frames written)", in_name(c), (unsigned long long)in_frames + 1,
+                               strerror(e), (unsigned long long)out_frames);
+            else
+                rc = tool_fail(TOOL_EXIT_INPUT, "%s: input ends inside frame %llu (%lu of %lu "
+                               "bytes): not whole %ux%u %s frames; %s", in_name(c),
+                               (unsigned long long)in_frames + 1, (unsigned long)got,
+                               (unsigned long)ib, (unsigned)c->map.src_width,
+                               (unsigned)c->map.src_height, fxd_pixfmt_name(fmt),
+                               af.tmp_path == NULL ? "the whole frames before it were written"
+                                                   : "nothing written");
+            break;
+        }
+        in_frames++;
+        if (fxd_image_wrap_packed(&si, fmt, c->map.src_width, c->map.src_height, ibuf) != FXD_OK ||
+            fxd_image_wrap_packed(&di, fmt, c->map.out_width, c->map.out_height, obuf) != FXD_OK) {
+            progress_break(&pg);
+            rc = tool_fail(TOOL_EXIT_INTERNAL, "internal error wrapping a frame");
+            break;
+        }
+        cs = fxd_image_const(&si);
+        st = bands_remap(c->pool, &c->map, &cs, &di, &fill);
+        if (st != FXD_OK) {
+            progress_break(&pg);
+            rc = remap_error(st);
+            break;
+        }
+        if (fwrite(obuf, 1, ob, af.fp) != ob) {
+            e = errno;
+            progress_break(&pg);
+            rc = output_error(c, FXD_E_IO, e);
+            break;
+        }
+        out_frames++;
+        progress_tick(&pg, out_frames);
+    }
+    free(ibuf);
+    free(obuf);
+    if (rc != TOOL_EXIT_OK) {
+        fxd_atomic_abort(&af);
+        return rc;
+    }
+    st = fxd_atomic_commit(&af);
+    if (st != FXD_OK) {
+        progress_break(&pg);
+        return output_error(c, st, errno);
+    }
+    progress_summary(&pg, in_frames, out_frames);
+    return TOOL_EXIT_OK;
+}
+
 /* ---- main ---------------------------------------------------------------------- */
 
 int main(int argc, char **argv)
@@ -453,6 +574,13 @@ int main(int argc, char **argv)
         case F_INPUT: c.in_path = v; break;
         case F_OUTPUT: c.out_path = v; break;
         case F_QUIET: c.quiet = 1; break;
+        case F_SRC_FORMAT: {
+            int k = tool_parse_choice("--src-format", v, raw_names);
+            if (k < 0)
+                return TOOL_EXIT_USAGE;
+            c.raw_fmt = raw_values[k];
+            break;
+        }
         case F_FILL:
             if ((rc = tool_parse_fill("--fill", v, c.fill_v, &c.fill_n)) != 0)
                 return rc;
@@ -507,7 +635,11 @@ int main(int argc, char **argv)
             fclose(fp);
     } else {
         ungetc(ch, fp);
-        if (ch == 'Y') {
+        if (c.raw_fmt != FXD_PIX_NONE) {
+            rc = apply_raw(&c, fp);
+            if (fp != stdin)
+                fclose(fp);
+        } else if (ch == 'Y') {
             rc = apply_y4m(&c, fp);
             if (fp != stdin)
                 fclose(fp);

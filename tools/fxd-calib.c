@@ -56,14 +56,17 @@ static const char help_solve[] =
     "                       m_t = (m_X + m_Y + m_Z) / 3 are reported (the paper's\n"
     "                       Table 1); with one photo, their photo residuals\n"
     "  --method M           fdlt, fddlt (the paper, correction on the tangent\n"
-    "                       plane) or fddlt-photo (correction on the photo plane,\n"
-    "                       the lens file's li-li exactly): the solution written by\n"
-    "                       --coeffs-out and --lens-out (default fddlt)\n"
+    "                       plane: the lens file's li-li-tangent) or fddlt-photo\n"
+    "                       (correction on the photo plane: the lens file's\n"
+    "                       li-li): the solution written by --coeffs-out and\n"
+    "                       --lens-out (default fddlt)\n"
     "  --coeffs-out FILE    write the coefficients of photo 1 (give it again for\n"
     "                       photo 2) for 'fxd-calib intersect'\n"
     "  --lens-out FILE      write the calibration of photo 1 (again: photo 2) as a\n"
-    "                       lens file: orthographic with the fitted li-li\n"
-    "                       correction and centre; needs --size\n"
+    "                       lens file, orthographic: fdlt and fddlt exactly, with\n"
+    "                       li-li-tangent distortion (the correction, principal\n"
+    "                       point and principal distances); fddlt-photo with the\n"
+    "                       fitted li-li correction and centre; needs --size\n"
     "  --size WxH           the frame in pixels (lens files, origin=corner CSVs)\n"
     "  --pitch MM           pixel pitch in mm (overrides the CSV's pitch=)\n"
     "  --lens-fov DEG       field of the lens file (default: the calibrated field,\n"
@@ -609,19 +612,26 @@ static int write_lens(const photo *p, int m, const solve_args *a, const char *pa
     free(text);
     if (rc != TOOL_EXIT_OK)
         return rc;
-    fprintf(stderr,
-            "fxd-calib: wrote %s: orthographic, fx %.6g fy %.6g px, skew %.3g, centre %.3f,%.3f, "
-            "li-li %.4g %.4g %.4g %.4g %.4g, fov %.4g deg, frame turned %.3g,%.3g deg from the "
-            "DLT camera; deviates from the %s calibration by %.3g px at most (rms %.3g px)\n",
-            path, lens.f, lens.fy > 0 ? lens.fy : lens.f, lens.skew, lens.cx, lens.cy,
-            lens.dist.c[0], lens.dist.c[1], lens.dist.c[2], lens.dist.c[3], lens.dist.c[4], fov_deg,
-            fit.turn_x * 180 / M_PI, fit.turn_y * 180 / M_PI, method_label(m), fit.max_px,
-            fit.rms_px);
-    if (fit.max_px > 0.1 && m == FXD_CALIB_FDDLT)
+    if (lens.dist.model == FXD_DIST_LI_LI_TANGENT)
         fprintf(stderr,
-                "fxd-calib: note: a lens's li-li correction acts on the photo plane and "
-                "FDDLT's on the tangent plane; --method fddlt-photo calibrates with the lens "
-                "file's own correction\n");
+                "fxd-calib: wrote %s: orthographic, f %.6g px, centre %.3f,%.3f, li-li-tangent "
+                "%.4g %.4g %.4g %.4g %.4g, principal point %.4g,%.4g, principal distances %.6g "
+                "%.6g, skew %.3g (/ f), fov %.4g deg; deviates from the %s calibration by %.3g px "
+                "at most (rms %.3g px)\n",
+                path, lens.f, lens.cx, lens.cy, lens.dist.c[0], lens.dist.c[1], lens.dist.c[2],
+                lens.dist.c[3], lens.dist.c[4], lens.dist.n >= 7 ? lens.dist.c[5] : 0.0,
+                lens.dist.n >= 7 ? lens.dist.c[6] : 0.0, lens.dist.n >= 10 ? lens.dist.c[7] : 1.0,
+                lens.dist.n >= 10 ? lens.dist.c[8] : 1.0, lens.dist.c[9], fov_deg,
+                method_label(m), fit.max_px, fit.rms_px);
+    else
+        fprintf(stderr,
+                "fxd-calib: wrote %s: orthographic, fx %.6g fy %.6g px, skew %.3g, centre %.3f,%.3f, "
+                "li-li %.4g %.4g %.4g %.4g %.4g, fov %.4g deg, frame turned %.3g,%.3g deg from the "
+                "DLT camera; deviates from the %s calibration by %.3g px at most (rms %.3g px)\n",
+                path, lens.f, lens.fy > 0 ? lens.fy : lens.f, lens.skew, lens.cx, lens.cy,
+                lens.dist.c[0], lens.dist.c[1], lens.dist.c[2], lens.dist.c[3], lens.dist.c[4],
+                fov_deg, fit.turn_x * 180 / M_PI, fit.turn_y * 180 / M_PI, method_label(m),
+                fit.max_px, fit.rms_px);
     return TOOL_EXIT_OK;
 }
 

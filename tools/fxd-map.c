@@ -4,6 +4,7 @@
  *   fxd-map [gen] -o view.fxdmap --src WxH | --lens FILE --out WxH [lens, view, map flags]
  *   fxd-map info FILE
  *   fxd-map emit-c NAME FILE -o OUT.c
+ *   fxd-map tiles FILE --tile-plan WxH -o OUT
  *   fxd-map render -o fisheye.ppm | --y4m FILE [lens flags] [--mount M]
  *   fxd-map lens write -o LENS [lens flags] [--provenance "KIND text"]
  *   fxd-map lens import CALIB.yml|json -o LENS [--fisheye|--pinhole] [--src WxH] [--fov DEG|fit]
@@ -34,6 +35,7 @@
 #include "fxdewarp/preview.h"
 #include "fxdewarp/remap.h"
 #include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
 
 #include "common/lensargs.h"
 #include "common/pixconv.h"
@@ -49,6 +51,7 @@ static const char help_main[] =
     "       fxd-map [gen] -o MAP --lens FILE --out WxH [options] the same, from a lens file\n"
     "       fxd-map info MAP                                     inspect a map\n"
     "       fxd-map emit-c NAME MAP -o OUT.c                     a map as C source\n"
+    "       fxd-map tiles MAP --tile-plan WxH -o OUT             add a tile plan\n"
     "       fxd-map render -o IMAGE | --y4m FILE --src WxH [...]  synthetic fisheye input\n"
     "       fxd-map lens write -o LENS [lens flags]              a lens file from flags\n"
     "       fxd-map lens import CALIB.yml -o LENS [...]          a lens file from OpenCV\n"
@@ -57,6 +60,7 @@ static const char help_main[] =
     "       fxd-map preview -o IMAGE --out WxH [...]             where a view looks\n"
     "\n"
     "Run 'fxd-map gen --help', 'fxd-map info --help', 'fxd-map emit-c --help',\n"
+    "'fxd-map tiles --help',\n"
     "'fxd-map render --help', 'fxd-map lens --help', 'fxd-map detect --help' or\n"
     "'fxd-map preview --help' for the flags of each subcommand. Without a\n"
     "subcommand name, 'gen' is meant.\n"
@@ -143,7 +147,9 @@ static const char help_gen[] =
     "                       weights kind 5..7, default 7)\n"
     "  --chroma SITING      none (default), jpeg (C420jpeg, centred), mpeg2\n"
     "                       (C420mpeg2, left) or paldv (C420paldv, top-left):\n"
-    "                       adds a 4:2:0 chroma plane for Y4M streams of that siting\n"
+    "                       adds a 4:2:0 chroma plane for Y4M streams of that siting;\n"
+    "                       422: a 4:2:2 chroma plane (ceil(W/2) x H, co-sited with\n"
+    "                       even luma columns) for YUYV/UYVY cameras and Y4M C422\n"
     "  --format FMT         entry format: auto (default: the smallest that holds\n"
     "                       the source), u16 or u24 (coord kind); vertex format\n"
     "                       auto, s16 or s24 (mesh kind)\n"
@@ -153,6 +159,10 @@ static const char help_gen[] =
     "  --mesh-step S        mesh kind: use s = S (2..6: a 2^S-pixel grid) instead\n"
     "  --emit-c NAME        write C source holding the map as the array NAME\n"
     "                       (see 'fxd-map emit-c --help') to -o, not a map file\n"
+    "  --tile-plan WxH      add a tile plan for WxH output tiles: the source\n"
+    "                       rectangle each tile reads, for firmware that remaps a\n"
+    "                       frame tile by tile from a small buffer (with chroma: W\n"
+    "                       and H even) (see 'fxd-map tiles --help')\n"
     "  -h, --help           this help\n"
     "\n"
     "The map records how it was made (tool, command line, lens, the lens file\n"
@@ -189,7 +199,31 @@ static const char help_gen[] =
     "  fxd-map -o small.fxdmap --src 256x256 --out 128x96 --kind weights --frac 6 \\\n"
     "          --format u16\n"
     "  fxd-map -o view.c --src 64x48 --out 32x24 --emit-c my_view_map\n"
+    "  fxd-map -o tiled.fxdmap --src 1920x1920 --out 1920x1080 --hfov 120 \\\n"
+    "          --chroma mpeg2 --tile-plan 64x32\n"
     "  fxd-map -o auto.fxdmap --center auto --frame frame.png --fov 190 --out 1280x720\n"
+    "\n";
+
+static const char help_tiles[] =
+    "Usage: fxd-map tiles MAP --tile-plan WxH -o OUT\n"
+    "\n"
+    "Add a tile plan to a map (or replace the one it has) and write the new map\n"
+    "atomically. A tile plan cuts the output into WxH tiles (the last column\n"
+    "and row may be smaller) and stores, for each tile and each plane, the\n"
+    "source rectangle it reads, 2x2 interpolation neighbours included: the\n"
+    "tight bounding box. Firmware that processes a frame tile by tile copies\n"
+    "that rectangle into a small buffer (DMA into SRAM) and remaps the tile\n"
+    "from it with fxd_remap_tile(), getting the bytes of the whole-frame path.\n"
+    "The plan's largest rectangle is the buffer size a tile needs. A map with\n"
+    "a chroma plane needs even W and H (the chroma tile is W/2 x H/2). Readers\n"
+    "that predate tile plans skip them. docs/mapfile.md, \"Tile plans\".\n"
+    "\n"
+    "  --tile-plan WxH      output tile size (required)\n"
+    "  -o, --output OUT     the map to write ('-' for stdout; may be MAP itself)\n"
+    "  -h, --help           this help\n"
+    "\n"
+    "Example:\n"
+    "  fxd-map tiles view.fxdmap --tile-plan 64x32 -o view-tiles.fxdmap\n"
     "\n";
 
 static const char help_info[] =
@@ -199,7 +233,9 @@ static const char help_info[] =
     "sizes, chroma siting, every section (type, plane, flags, offset, size,\n"
     "width x height, fraction bits F, weight bits n, entry format; for a mesh\n"
     "the grid step s and the vertex grid; for spans the rows, the span list\n"
-    "and the valid pixels) and the provenance text. An invalid map is reported\n"
+    "and the valid pixels), each tile plan (tile size, grid, the largest source\n"
+    "tile and how much of the source the tiles read per frame) and the\n"
+    "provenance text. An invalid map is reported\n"
     "with the library status text and number, and exit code 2.\n"
     "\n"
     "  -h, --help           this help\n"
@@ -482,7 +518,7 @@ enum {
     F_VIEW, F_MOUNT, F_PAN, F_TILT, F_ROLL, F_AZIMUTH, F_ELEVATION, F_VMAP, F_LON, F_LAT,
     F_FIT, F_FIT_CAP, F_QUAD, F_DUAL, F_PROVENANCE, F_FISHEYE, F_PINHOLE, F_SRC, F_FOV,
     F_PROJ, F_METHOD, F_THRESHOLD, F_SCALE, F_DIM, F_GRID, F_BORDER_PX, F_GRID_PX,
-    F_GRID_ALPHA, F_MEASURE, F_NO_LEGEND, F_NO_CONTOURS
+    F_GRID_ALPHA, F_MEASURE, F_NO_LEGEND, F_NO_CONTOURS, F_TILE_PLAN
 };
 
 static const char *const mount_names[] = { "wall", "ceiling", "floor", NULL };
@@ -767,15 +803,16 @@ static const tool_flag gen_flags[] = {
     { "kind", 0, 1, F_KIND }, { "frac", 0, 1, F_FRAC }, { "chroma", 0, 1, F_CHROMA },
     { "format", 0, 1, F_FORMAT }, { "mesh-tolerance", 0, 1, F_MESH_TOL },
     { "mesh-step", 0, 1, F_MESH_STEP }, { "emit-c", 0, 1, F_EMIT_C },
+    { "tile-plan", 0, 1, F_TILE_PLAN },
     { NULL, 0, 0, 0 }
 };
 
 /* --kind: the first two are fxd_map_kind values, mesh is fxd_mapgen_mesh_lens. */
 #define KIND_MESH 2
 static const char *const kind_names[] = { "coord", "weights", "mesh", NULL };
-static const char *const siting_names[] = { "none", "jpeg", "mpeg2", "paldv", NULL };
+static const char *const siting_names[] = { "none", "jpeg", "mpeg2", "paldv", "422", NULL };
 static const fxd_chroma_siting siting_values[] = {
-    FXD_SITING_NONE, FXD_SITING_CENTER, FXD_SITING_LEFT, FXD_SITING_TOPLEFT
+    FXD_SITING_NONE, FXD_SITING_CENTER, FXD_SITING_LEFT, FXD_SITING_TOPLEFT, FXD_SITING_422
 };
 /* --format: auto, dense entry formats, mesh vertex formats. */
 enum { FMT_AUTO, FMT_U16, FMT_U24, FMT_S16, FMT_S24 };
@@ -850,6 +887,63 @@ static void mesh_plane_summary(char *b, size_t n, const fxd_mesh_plane_stats *ps
              ps->mean_dev);
 }
 
+/* "tile plan 64x32: 30x34 tiles, largest source tile 70x56 (3920 px), reads
+ * 1.23 x the source plane per frame" for each plane that has a plan. */
+static void print_plans(FILE *f, const char *prefix, const fxd_map *map)
+{
+    unsigned p;
+    for (p = 0; p < 2u; p++) {
+        const fxd_map_plane *mp = p ? &map->chroma : &map->full;
+        uint64_t area = 0;
+        uint32_t t, empty = 0;
+        if (mp->tiles == NULL)
+            continue;
+        for (t = 0; t < mp->tiles_x * mp->tiles_y; t++) {
+            fxd_rect o, r;
+            if (fxd_map_tile(map, p, t, &o, &r) != FXD_OK)
+                break;
+            area += (uint64_t)r.w * r.h;
+            empty += r.w == 0u;
+        }
+        fprintf(f, "%s%s tile plan %ux%u: %ux%u tiles (%u without a valid pixel), largest "
+                   "source tile %ux%u (%lu px), the tiles read %.3f x the source plane per "
+                   "frame\n",
+                prefix, p ? "chroma" : "full-plane", (unsigned)mp->tile_w, (unsigned)mp->tile_h,
+                (unsigned)mp->tiles_x, (unsigned)mp->tiles_y, (unsigned)empty,
+                (unsigned)mp->tile_max_w, (unsigned)mp->tile_max_h,
+                (unsigned long)mp->tile_max_w * mp->tile_max_h,
+                (double)area / ((double)mp->src_width * mp->src_height));
+    }
+}
+
+/* Replace *buf (a built or loaded map) by the map with a tile plan of
+ * tw x th output tiles. */
+static int add_plan(uint8_t **buf, size_t *len, uint32_t tw, uint32_t th)
+{
+    uint8_t *tb = NULL;
+    size_t tl = 0;
+    int st = fxd_map_add_tiles(*buf, *len, tw, th, &tb, &tl);
+    if (st == FXD_E_ARG) {
+        fxd_map m;
+        int chroma = fxd_map_open(&m, *buf, *len) == FXD_OK && m.chroma.type != 0u;
+        free(*buf);
+        *buf = NULL;
+        return tool_usage("--tile-plan %ux%u: the tile must be 1x1 up to the output size%s",
+                          (unsigned)tw, (unsigned)th,
+                          chroma ? ", with even sides for a map with chroma" : "");
+    }
+    free(*buf);
+    *buf = NULL;
+    if (st == FXD_E_NOMEM)
+        return tool_fail(TOOL_EXIT_INTERNAL, "out of memory building the tile plan");
+    if (st != FXD_OK)
+        return tool_fail(TOOL_EXIT_INTERNAL, "building the tile plan failed: %s (status %d)",
+                         fxd_status_str(st), st);
+    *buf = tb;
+    *len = tl;
+    return TOOL_EXIT_OK;
+}
+
 /* The provenance text: tool, command, lens, views, kind ("key: value" lines). */
 static char *gen_text(int argc, char **argv, const tool_lens_args *la, const fxd_lens *lens,
                       const fxd_lens_provenance *prov, const fxd_view *views, unsigned n,
@@ -895,7 +989,7 @@ static int cmd_gen(int argc, char **argv, int first)
     tool_lens_args la;
     view_args va;
     const char *v, *out_path = NULL, *emit_name = NULL, *layout_kind = NULL;
-    uint32_t ow = 0, oh = 0;
+    uint32_t ow = 0, oh = 0, tile_w = 0, tile_h = 0;
     int have_out = 0, have_frac = 0, have_tol = 0, have_step = 0;
     double mesh_tol = 0.1;
     int kind = FXD_KIND_COORD, siting = 0, format = FMT_AUTO;
@@ -951,6 +1045,7 @@ static int cmd_gen(int argc, char **argv, int first)
                                  &mesh_step);
             break;
         case F_EMIT_C: emit_name = v; break;
+        case F_TILE_PLAN: rc = tool_parse_size("--tile-plan", v, &tile_w, &tile_h); break;
         default:
             if ((rc = view_flag(&va, id, v)) < 0)
                 rc = tool_lens_flag(&la, id, v);
@@ -1087,6 +1182,12 @@ static int cmd_gen(int argc, char **argv, int first)
                  layout_kind, ms.plane[0].max_dev > ms.plane[1].max_dev || ms.planes < 2u
                                   ? ms.plane[0].max_dev : ms.plane[1].max_dev);
 
+    if (tile_w != 0u) {
+        rc = add_plan(&buf, &len, tile_w, tile_h);
+        if (rc != TOOL_EXIT_OK)
+            return rc;
+    }
+
     /* Defence in depth: what we write must pass the reader. */
     st = fxd_map_open(&map, buf, len);
     if (st != FXD_OK) {
@@ -1130,7 +1231,9 @@ static int cmd_gen(int argc, char **argv, int first)
                     "dense coord map; %.1f%% of output pixels valid.\n",
                     where, as_c, (unsigned)map.out_width, (unsigned)map.out_height, what,
                     srcdesc, (unsigned)map.full.frac_bits, p0,
-                    ms.planes > 1u ? "; chroma plane for C420" : "",
+                    ms.planes > 1u ? (FXD_SITING_IS_422(map.chroma_siting)
+                                      ? "; chroma plane for " : "; chroma plane for C420")
+                                   : "",
                     ms.planes > 1u ? tool_siting_name(map.chroma_siting) : "",
                     ms.planes > 1u ? " " : "", p1, mesh_txt + 2, (unsigned long)len,
                     100.0 * (double)len / (double)ms.dense_bytes,
@@ -1146,11 +1249,15 @@ static int cmd_gen(int argc, char **argv, int first)
                     where, as_c, (unsigned)map.out_width, (unsigned)map.out_height, what,
                     srcdesc, kind_names[kind], (unsigned)map.full.frac_bits, nbits,
                     tool_entry_format_name(map.full.entry_format),
-                    map.chroma.type != 0 ? ", chroma plane for C420" : "",
+                    map.chroma.type == 0 ? ""
+                    : FXD_SITING_IS_422(map.chroma_siting) ? ", chroma plane for "
+                                                           : ", chroma plane for C420",
                     map.chroma.type != 0 ? tool_siting_name(map.chroma_siting) : "",
                     (unsigned long)len, (double)len / px, 100.0 * (double)valid / px);
         }
     }
+    if (map.full.tiles != NULL)
+        print_plans(stderr, "fxd-map: ", &map);
     free(buf);
     return TOOL_EXIT_OK;
 }
@@ -1196,6 +1303,7 @@ static const char *section_type_name(uint32_t t)
     case FXD_SECT_WEIGHTS: return "weights";
     case FXD_SECT_MESH: return "mesh";
     case FXD_SECT_SPANS: return "spans";
+    case FXD_SECT_TILES: return "tiles";
     default: return "unknown";
     }
 }
@@ -1207,6 +1315,7 @@ static const char *siting_long_name(unsigned s)
     case FXD_SITING_CENTER: return "jpeg (C420jpeg, centred)";
     case FXD_SITING_LEFT: return "mpeg2 (C420mpeg2, left)";
     case FXD_SITING_TOPLEFT: return "paldv (C420paldv, top-left)";
+    case FXD_SITING_422: return "422 (4:2:2: YUYV, UYVY, C422; co-sited with even columns, every row)";
     default: return "unknown";
     }
 }
@@ -1242,7 +1351,8 @@ static int cmd_info(int argc, char **argv, int first)
             continue;
         printf("  [%u] type %s (%u), plane %s (%u), flags 0x%04x%s\n",
                (unsigned)i, section_type_name(s.type), (unsigned)s.type,
-               s.plane == FXD_PLANE_FULL ? "full" : s.plane == FXD_PLANE_CHROMA ? "chroma" : "?",
+               s.plane == FXD_PLANE_FULL ? "full" : s.plane == FXD_PLANE_CHROMA ? "chroma"
+               : s.plane == FXD_PLANE_CHROMA422 ? "chroma 4:2:2" : "?",
                (unsigned)s.plane, (unsigned)s.flags,
                (s.flags & FXD_MAP_SECT_CRITICAL) ? " (critical)" : "");
         printf("      offset %u, size %u bytes\n", (unsigned)s.offset, (unsigned)s.size);
@@ -1258,8 +1368,8 @@ static int cmd_info(int argc, char **argv, int first)
                    1u << (s.weight_bits & 31u), (unsigned)s.frac_bits,
                    tool_entry_format_name(s.entry_format), (unsigned)s.entry_format,
                    (unsigned)s.entry_size);
-        if (s.type == FXD_SECT_SPANS && s.plane <= FXD_PLANE_CHROMA) {
-            const fxd_map_plane *mp = s.plane == FXD_PLANE_CHROMA ? &map.chroma : &map.full;
+        if (s.type == FXD_SECT_SPANS && s.plane <= FXD_PLANE_CHROMA422) {
+            const fxd_map_plane *mp = s.plane != FXD_PLANE_FULL ? &map.chroma : &map.full;
             uint64_t npix = 0, nspans = 0;
             uint32_t y, xs[2], cnt, rows_multi = 0, rows_empty = 0;
             for (y = 0; y < mp->height; y++) {
@@ -1287,6 +1397,7 @@ static int cmd_info(int argc, char **argv, int first)
                    100.0 * (double)npix / ((double)s.width * s.height));
         }
     }
+    print_plans(stdout, "", &map);
     if (map.text != NULL && map.text_len > 0) {
         size_t start = 0, k;
         printf("provenance:\n");
@@ -1304,6 +1415,67 @@ static int cmd_info(int argc, char **argv, int first)
     if (fflush(stdout) != 0 || ferror(stdout))
         return tool_fail(TOOL_EXIT_OUTPUT, "cannot write to stdout");
     return TOOL_EXIT_OK;
+}
+
+/* ---- tiles --------------------------------------------------------------------- */
+
+static const tool_flag tiles_flags[] = {
+    { "output", 'o', 1, F_OUTPUT }, { "tile-plan", 0, 1, F_TILE_PLAN },
+    { "help", 'h', 0, F_HELP },
+    { NULL, 0, 0, 0 }
+};
+
+static int cmd_tiles(int argc, char **argv, int first)
+{
+    tool_args a;
+    const char *v, *path = NULL, *out_path = NULL;
+    uint32_t tw = 0, th = 0;
+    uint8_t *buf;
+    size_t len;
+    fxd_map map;
+    int id, rc = 0, st;
+
+    tool_set_name("fxd-map", "fxd-map tiles");
+    tool_args_init(&a, argc, argv, first);
+    while ((id = tool_args_next(&a, tiles_flags, &v)) != TOOL_ARG_END) {
+        switch (id) {
+        case TOOL_ARG_BAD: return TOOL_EXIT_USAGE;
+        case F_HELP: print_help(help_tiles); return TOOL_EXIT_OK;
+        case F_OUTPUT: out_path = v; break;
+        case F_TILE_PLAN: rc = tool_parse_size("--tile-plan", v, &tw, &th); break;
+        case TOOL_ARG_POSITIONAL:
+            if (path != NULL)
+                return tool_usage("one map at a time ('%s' and '%s')", path, v);
+            path = v;
+            break;
+        default: return tool_usage("unexpected option");
+        }
+        if (rc != 0)
+            return rc;
+    }
+    if (path == NULL || out_path == NULL || tw == 0u)
+        return tool_usage("which map, tile size and output? (fxd-map tiles MAP --tile-plan "
+                          "WxH -o OUT)");
+    rc = tool_load_map(path, &map, &buf, &len);
+    if (rc != TOOL_EXIT_OK)
+        return rc;
+    rc = add_plan(&buf, &len, tw, th);
+    if (rc != TOOL_EXIT_OK)
+        return rc;
+    st = fxd_map_open(&map, buf, len);
+    if (st != FXD_OK) {
+        free(buf);
+        return tool_fail(TOOL_EXIT_INTERNAL, "internal error: the map with its plan does not "
+                         "validate: %s (status %d)", fxd_status_str(st), st);
+    }
+    rc = write_file(out_path, buf, len);
+    if (rc == TOOL_EXIT_OK) {
+        fprintf(stderr, "fxd-map: wrote %s: %lu bytes\n",
+                strcmp(out_path, "-") == 0 ? "stdout" : out_path, (unsigned long)len);
+        print_plans(stderr, "fxd-map: ", &map);
+    }
+    free(buf);
+    return rc;
 }
 
 /* ---- emit-c -------------------------------------------------------------------- */
@@ -2164,6 +2336,8 @@ int main(int argc, char **argv)
             return cmd_info(argc, argv, 2);
         if (strcmp(sub, "render") == 0)
             return cmd_render(argc, argv, 2);
+        if (strcmp(sub, "tiles") == 0)
+            return cmd_tiles(argc, argv, 2);
         if (strcmp(sub, "emit-c") == 0)
             return cmd_emit_c(argc, argv, 2);
         if (strcmp(sub, "lens") == 0)

@@ -34,10 +34,10 @@
  * FDDLT-photo (our variant, not in the paper) applies the same polynomial
  * to the photo point about the nominal centre instead, (x', z') + d(x', z')
  * = the photo point of the ideal tangent-plane point by eq. 6. That is
- * exactly the li-li correction of an orthographic fxd_lens (docs/lens.md),
- * so its lens export is exact; the paper's FDDLT corrects the tangent
- * plane (tan theta), which a lens's li-li (on sin theta) can only
- * approximate (fxd_calib_to_lens reports how well).
+ * exactly the li-li correction of an orthographic fxd_lens (docs/lens.md).
+ * The paper's FDDLT (and FDLT) is exactly the li-li-tangent correction of
+ * an orthographic fxd_lens, which also carries (x0, z0) and K's principal
+ * distances and skew: every method's lens export is exact.
  */
 #ifndef FXDEWARP_CALIB_H
 #define FXDEWARP_CALIB_H
@@ -231,16 +231,17 @@ typedef struct fxd_calib_lens_fit {
 
 /**
  * The calibration as an fxd_lens: orthographic projection (eq. 6 is the
- * orthographic fisheye, r = f sin theta), focal length fx = f / pitch, and
- * the centre, li-li coefficients (docs/lens.md), fy and skew that best
+ * orthographic fisheye, r = f sin theta), focal length fx = f / pitch, in
+ * the frame of the camera of fxd_calib_camera_from (only K is used).
+ * FDLT and FDDLT: the nominal centre, fy = fx, no skew, and the li-li-tangent
+ * distortion (docs/lens.md) with k1 f^2 .. p2 f, (x0, z0) / f and K's
+ * principal distances and skew / f: the calibration itself, exact, no turn.
+ * FDDLT-photo: the centre, li-li coefficients, fy and skew that best
  * reproduce the calibration's rays over the field `fov` (Gauss-Newton over
  * photo points along 64 spokes), with the lens frame allowed a small turn
- * against the camera of fxd_calib_camera_from (only K is used; a principal
- * point off the centre is, to first order, a turned camera). For FDLT and
- * FDDLT-photo with K = f I that is exact; otherwise it is a fit (FDDLT's
- * correction acts on the tangent, tan theta, plane, a lens's li-li on the
- * photo, sin theta, plane; a noisy K is not f I): *fit (may be NULL) says
- * how close.
+ * against the camera (a principal point off the centre is, to first order,
+ * a turned camera); exact when K = f I, else a fit. *fit (may be NULL)
+ * says how close, over photo points along 64 spokes of the field.
  * FXD_E_MODEL when the fitted distortion folds inside the field or the
  * options are out of range.
  */

@@ -33,7 +33,7 @@ int fxd_file_write_atomic(const char *path, const void *data, size_t len);
  *  commit (rename into place) or abort (remove). */
 typedef struct fxd_atomic_file {
     FILE *fp;
-    char *tmp_path;   /* NULL for stdout */
+    char *tmp_path;   /* NULL for stdout and a device, FIFO or socket (written directly) */
     char *path;
 } fxd_atomic_file;
 

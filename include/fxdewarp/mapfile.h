@@ -76,12 +76,15 @@ typedef enum fxd_map_section_type {
     FXD_SECT_COORD = 2,    /* dense coordinate map (critical) */
     FXD_SECT_WEIGHTS = 3,  /* dense stored-weights map (critical) */
     FXD_SECT_MESH = 4,     /* v1.1: vertex grid, a vertex every 2^s pixels (critical) */
-    FXD_SECT_SPANS = 5     /* v1.1: valid pixels of each row of a mesh plane (critical) */
+    FXD_SECT_SPANS = 5,    /* v1.1: valid pixels of each row of a mesh plane (critical) */
+    FXD_SECT_TILES = 6     /* tile plan: per output tile, the source rectangle it reads
+                              (not critical: a reader that predates it remaps whole frames) */
 } fxd_map_section_type;
 
 typedef enum fxd_map_plane_id {
     FXD_PLANE_FULL = 0,    /* luma, gray or RGB: the full-resolution plane */
-    FXD_PLANE_CHROMA = 1   /* 4:2:0 chroma planes: ceil(W/2) x ceil(H/2) */
+    FXD_PLANE_CHROMA = 1,  /* 4:2:0 chroma planes: ceil(W/2) x ceil(H/2) */
+    FXD_PLANE_CHROMA422 = 2 /* 4:2:2 chroma planes: ceil(W/2) x H (siting FXD_SITING_422) */
 } fxd_map_plane_id;
 
 typedef enum fxd_map_entry_format {
@@ -91,7 +94,8 @@ typedef enum fxd_map_entry_format {
                                  invalid: x0 = y0 = 0xFFFF and all weights 0 */
     FXD_EFMT_VERTEX_S16 = 4,  /* MESH, 4 bytes: s16 x, s16 y, signed Q.F, two's complement */
     FXD_EFMT_VERTEX_S24 = 5,  /* MESH, 6 bytes: s24 x, s24 y, signed Q.F, two's complement */
-    FXD_EFMT_SPAN_U32 = 6     /* SPANS, 4 bytes a row entry or list entry (docs/mapfile.md) */
+    FXD_EFMT_SPAN_U32 = 6,    /* SPANS, 4 bytes a row entry or list entry (docs/mapfile.md) */
+    FXD_EFMT_RECT_U16 = 7     /* TILES, 8 bytes: u16 x, y, w, h of a source rectangle */
 } fxd_map_entry_format;
 
 /** Chroma sample siting of 4:2:0 maps, as the Y4M tags name it. */
@@ -99,8 +103,15 @@ typedef enum fxd_chroma_siting {
     FXD_SITING_NONE = 0,    /* no chroma section */
     FXD_SITING_CENTER = 1,  /* C420jpeg: chroma between the four luma samples */
     FXD_SITING_LEFT = 2,    /* C420mpeg2: co-sited with even luma columns, between rows */
-    FXD_SITING_TOPLEFT = 3  /* C420paldv: co-sited with even luma columns and rows */
+    FXD_SITING_TOPLEFT = 3, /* C420paldv: co-sited with even luma columns and rows */
+    /* 4:2:2 (bit 4 set: chroma on every row; low bits: the horizontal
+     * siting, LEFT): co-sited with even luma columns, a chroma plane id
+     * FXD_PLANE_CHROMA422 of ceil(W/2) x H entries (Y4M C422) */
+    FXD_SITING_422 = 0x12
 } fxd_chroma_siting;
+
+/** 1 for FXD_SITING_422 (a 4:2:2 chroma plane), 0 otherwise. */
+#define FXD_SITING_IS_422(s) ((unsigned)(s) == (unsigned)FXD_SITING_422)
 
 #define FXD_FRAC_MIN 5u
 #define FXD_FRAC_MAX 8u
@@ -120,6 +131,11 @@ typedef enum fxd_chroma_siting {
  * FXD_SPAN_LAST marks the row's last span. */
 #define FXD_SPAN_MULTI 0x80000000u
 #define FXD_SPAN_LAST 0x80000000u
+
+/* TILES sections: an 8-byte head (u16 tile_w, tile_h, max_w, max_h: the
+ * output tile size and the largest source rectangle), then tiles_x *
+ * tiles_y rectangles in raster order (docs/mapfile.md, "Tile plans"). */
+#define FXD_TILES_HEAD_SIZE 8u
 
 /* ---- The validated handle ---------------------------------------------- */
 
@@ -145,6 +161,11 @@ typedef struct fxd_map_plane {
     const uint8_t *spans;   /* SPANS row table: height u32 row entries */
     const uint8_t *span_list; /* SPANS list: span_list_len u32 entries (rows of 2+ spans) */
     uint32_t span_list_len;
+    /* Tile plan (TILES section; tiles NULL when there is none) */
+    const uint8_t *tiles;   /* tiles_x * tiles_y rectangles (FXD_EFMT_RECT_U16) */
+    uint32_t tile_w, tile_h; /* output tile size; the last column and row may be smaller */
+    uint32_t tiles_x, tiles_y; /* ceil(width / tile_w), ceil(height / tile_h) */
+    uint32_t tile_max_w, tile_max_h; /* the largest source rectangle: what a tile buffer holds */
 } fxd_map_plane;
 
 /** A map validated in place. Plain struct: read its fields freely, but
@@ -159,7 +180,7 @@ typedef struct fxd_map {
     uint32_t section_count;
     uint32_t section_table; /* offset of the section table */
     fxd_map_plane full;     /* plane 0 (always present) */
-    fxd_map_plane chroma;   /* 4:2:0 chroma (type 0 when absent) */
+    fxd_map_plane chroma;   /* 4:2:0 chroma, or 4:2:2 with FXD_SITING_422 (type 0 when absent) */
     const char *text;       /* provenance text, NOT NUL-terminated; NULL if none */
     size_t text_len;
 } fxd_map;
@@ -179,10 +200,11 @@ typedef struct fxd_map_section {
  * @param buf  the map bytes, aligned to FXD_MAP_ALIGN; read-only is fine
  * @param len  bytes available at buf; may exceed the file size (a flash
  *             partition), never fall short of it
- * Checks, in this order: length, magic, version, header fields, header CRC,
+ * Checks, in this order: length, magic, version, header CRC, header fields,
  * declared size, payload CRC, dimensions, section table, each section, and
  * every map entry (bounds, invalid markers, weight sums), every mesh vertex
- * (range) and every span (range, order, list offsets).
+ * (range), every span (range, order, list offsets) and every tile plan
+ * (each tile's valid pixels read inside its rectangle: fxdewarp/tile.h).
  * @return FXD_OK or the distinct FXD_E_* code of the first failure.
  */
 int fxd_map_open(fxd_map *map, const void *buf, size_t len);

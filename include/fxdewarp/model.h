@@ -62,8 +62,14 @@ typedef enum fxd_distortion_model {
                                      t = theta; c = k1 k2 k3 k4 (n = 4) */
     FXD_DIST_OPENCV = 2,          /* cv pinhole distortion on the normalised plane: c = k1 k2 p1 p2
                                      [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]] (n = 4, 5, 8, 12, 14) */
-    FXD_DIST_LI_LI = 3            /* Li & Li eq. 19, a correction: ideal = distorted + delta(distorted);
+    FXD_DIST_LI_LI = 3,           /* Li & Li eq. 19, a correction: ideal = distorted + delta(distorted);
                                      c = k1 k2 k3 p1 p2 (n = 5), p1 on r^2 + 2x^2 */
+    FXD_DIST_LI_LI_TANGENT = 4    /* Li & Li eq. 17-20 on the tangent plane (their FDDLT): the
+                                     distorted point's tangent point t = tan(P^-1(|d|)) d/|d|,
+                                     ideal tangent point of the ray tan(theta) (ca, sa) =
+                                     A^-1 (u + delta(u)), u = t - (x0, z0), A = [ax as; 0 az];
+                                     c = k1 k2 k3 p1 p2 [x0 z0 [ax az as]] (n = 5, 7, 10;
+                                     fewer: x0 = z0 = as = 0, ax = az = 1); theta < 90 deg */
 } fxd_distortion_model;
 
 #define FXD_DIST_MAX_COEFFS 14
@@ -74,13 +80,15 @@ typedef struct fxd_distortion {
     double c[FXD_DIST_MAX_COEFFS];  /* in the model's order; the rest are 0 */
 } fxd_distortion;
 
-/** Model names: "none", "kannala-brandt", "opencv", "li-li"; lookup (-1 if unknown). */
+/** Model names: "none", "kannala-brandt", "opencv", "li-li", "li-li-tangent";
+ *  lookup (-1 if unknown). */
 const char *fxd_distortion_name(fxd_distortion_model m);
 int fxd_distortion_from_name(const char *name);
 
 /** Fill `d` with model m and coefficients c[0..n-1]. FXD_E_MODEL on an unknown
  *  model, a count the model does not take (KB: 4; OpenCV: 4, 5, 8, 12, 14;
- *  Li-Li: 5; none: 0) or a coefficient that is not finite. c may be NULL when n = 0. */
+ *  Li-Li: 5; Li-Li tangent: 5, 7, 10; none: 0) or a coefficient that is not finite
+ *  (Li-Li tangent also: ax <= 0 or az <= 0). c may be NULL when n = 0. */
 int fxd_distortion_init(fxd_distortion *d, fxd_distortion_model m, const double *c, unsigned n);
 
 /** Ray at angle theta (radians, in [0, theta_max]) and unit azimuth (ca, sa)
@@ -394,7 +402,9 @@ typedef enum fxd_map_kind {
 typedef struct fxd_mapgen_opts {
     fxd_map_kind kind;
     unsigned frac_bits;     /* 5..8 (weights kind: 5..7) */
-    fxd_chroma_siting siting; /* FXD_SITING_NONE: no chroma section */
+    fxd_chroma_siting siting; /* FXD_SITING_NONE: no chroma section; a 4:2:0 siting: a
+                                 ceil(W/2) x ceil(H/2) chroma plane (plane 1);
+                                 FXD_SITING_422: ceil(W/2) x H (plane 2, YUYV/UYVY) */
     unsigned entry_format;  /* 0: the smallest that fits; else an fxd_map_entry_format */
     const char *text;       /* provenance text (may be NULL); "key: value" lines */
 } fxd_mapgen_opts;
@@ -449,7 +459,8 @@ typedef struct fxd_mesh_plane_desc {
  * Write a mesh map file (v1.1) from given vertices and spans: MESH and
  * SPANS sections for plane 0, for plane 1 too when `siting` is not NONE
  * (then `chroma` describes the ceil(W/2) x ceil(H/2) plane reading the
- * ceil(sw/2) x ceil(sh/2) source chroma plane), then TEXT if `text` is set.
+ * ceil(sw/2) x ceil(sh/2) source chroma plane; with FXD_SITING_422 the
+ * ceil(W/2) x H plane 2 reading ceil(sw/2) x sh), then TEXT if `text` is set.
  * @param out  receives a malloc'ed buffer aligned to FXD_MAP_ALIGN (free() it)
  * @return FXD_OK; FXD_E_ARG (sizes, F outside 5..8, s outside 2..6, a
  *         vertex outside +-2^(15+F) or its format, spans out of order or
@@ -465,7 +476,8 @@ typedef struct fxd_mesh_opts {
     double tolerance;         /* pixels (default 0.1): choose, per plane, the largest s in
                                  2..6 whose worst deviation stays within it */
     unsigned step;            /* 0 (default): choose from the tolerance; 2..6: use this s */
-    fxd_chroma_siting siting; /* FXD_SITING_NONE (default): no chroma plane */
+    fxd_chroma_siting siting; /* FXD_SITING_NONE (default): no chroma plane; 4:2:0 sitings
+                                 or FXD_SITING_422 as fxd_mapgen_opts */
     unsigned vertex_format;   /* 0 (default): the smallest that holds the plane's vertices;
                                  else FXD_EFMT_VERTEX_S16 or _S24 */
     const char *text;         /* provenance text (may be NULL) */
@@ -564,6 +576,24 @@ int fxd_lens_layout_coord(void *ctx, double u, double v, double *sx, double *sy)
 /** fxd_mapgen_build of a layout's whole frame through the lens. */
 int fxd_mapgen_layout(const fxd_lens *lens, const fxd_layout *layout,
                       const fxd_mapgen_opts *opts, uint8_t **out, size_t *out_len);
+
+/* ---- Tile plans ------------------------------------------------------------ */
+
+/**
+ * Add a tile plan (fxdewarp/tile.h, docs/mapfile.md "Tile plans") to a map
+ * file: output tiles of tile_w x tile_h pixels, a TILES section for the
+ * full plane and, when the map has one, the chroma plane (tile_w / 2 x
+ * tile_h / 2 for 4:2:0: even sizes needed then), each tile's rectangle its
+ * tight footprint (fxd_map_plane_footprint). A plan already in the map is
+ * replaced; every other section is kept as it is.
+ * @param map  a valid map, aligned to FXD_MAP_ALIGN
+ * @param out  receives a malloc'ed buffer (free() it), aligned to FXD_MAP_ALIGN
+ * @return FXD_OK; fxd_map_open's status for a bad map; FXD_E_ARG (tile size
+ *         0, above the output size or odd with chroma); FXD_E_OVERFLOW;
+ *         FXD_E_NOMEM
+ */
+int fxd_map_add_tiles(const uint8_t *map, size_t len, uint32_t tile_w, uint32_t tile_h,
+                      uint8_t **out, size_t *out_len);
 
 /* ---- Synthetic scene --------------------------------------------------- */
 

@@ -20,7 +20,8 @@
  * Every call is a row band [y0, y1) of the output, so a caller can split a
  * frame over cores or DMA tiles. For 4:2:0 formats the chroma rows done
  * are [ceil(y0/2), ceil(y1/2)): bands that partition the luma rows
- * partition the chroma rows too. The core starts no thread and allocates
+ * partition the chroma rows too. Packed 4:2:2 (YUYV, UYVY) has no
+ * vertical subsampling: a band is the same rows for luma and chroma. The core starts no thread and allocates
  * nothing.
  */
 #ifndef FXDEWARP_REMAP_H
@@ -44,7 +45,8 @@ extern "C" {
  * @param fill  fill values for invalid output pixels; NULL for fxd_fill_default()
  * @param y0,y1 output row band, 0 <= y0 < y1 <= out_height
  * @return FXD_OK; FXD_E_ARG (NULL, bad band), FXD_E_FORMAT (formats differ, or
- *         a 4:2:0 image with a map that has no chroma section), FXD_E_SIZE
+ *         a 4:2:0 image with a map that has no 4:2:0 chroma section, a
+ *         YUYV/UYVY image with one that has no 4:2:2 chroma section), FXD_E_SIZE
  *         (sizes differ from the map's), FXD_E_STRIDE (stride below a row).
  *         Nothing is written unless FXD_OK is returned.
  */

@@ -50,6 +50,10 @@ typedef enum fxd_status {
     FXD_E_MAP_SPAN_ORDER = -32,     /* the spans of a row are unsorted, overlapping or touching */
     FXD_E_MAP_SPAN_INDEX = -33,     /* span list offsets inconsistent (gap, overlap, overrun, a 1-span list) */
     FXD_E_MAP_MESH_SPANS = -34,     /* a mesh plane without its SPANS section, or SPANS without a mesh */
+    FXD_E_MAP_TILES_PARAM = -35,    /* a tile plan's tile size, grid, size or plane pairing invalid */
+    FXD_E_MAP_TILES_RECT = -36,     /* a tile's source rectangle malformed or outside the source plane */
+    FXD_E_MAP_TILES_COVER = -37,    /* a tile reads outside its source rectangle */
+    FXD_E_MAP_CHROMA_PLANE = -38,   /* chroma plane id does not match the header siting (4:2:0 vs 4:2:2) */
 
     /* Host layers: model, I/O, tools (-40 .. -69) */
     FXD_E_NOMEM = -40,       /* allocation failed (host layers only; the core never allocates) */

@@ -8,6 +8,7 @@ unsigned fxd_pixfmt_planes(fxd_pixfmt fmt)
 {
     switch (fmt) {
     case FXD_PIX_GRAY8: case FXD_PIX_RGB24: case FXD_PIX_RGBA: return 1;
+    case FXD_PIX_YUYV: case FXD_PIX_UYVY: return 1;
     case FXD_PIX_NV12: return 2;
     case FXD_PIX_I420: return 3;
     default: return 0;
@@ -21,6 +22,7 @@ unsigned fxd_pixfmt_plane_bpp(fxd_pixfmt fmt, unsigned plane)
     switch (fmt) {
     case FXD_PIX_RGB24: return 3;
     case FXD_PIX_RGBA: return 4;
+    case FXD_PIX_YUYV: case FXD_PIX_UYVY: return 4; /* a macropixel */
     case FXD_PIX_NV12: return plane == 0 ? 1u : 2u;
     default: return 1;
     }
@@ -31,6 +33,11 @@ int fxd_pixfmt_is_420(fxd_pixfmt fmt)
     return fmt == FXD_PIX_NV12 || fmt == FXD_PIX_I420;
 }
 
+int fxd_pixfmt_is_422(fxd_pixfmt fmt)
+{
+    return fmt == FXD_PIX_YUYV || fmt == FXD_PIX_UYVY;
+}
+
 const char *fxd_pixfmt_name(fxd_pixfmt fmt)
 {
     switch (fmt) {
@@ -39,6 +46,8 @@ const char *fxd_pixfmt_name(fxd_pixfmt fmt)
     case FXD_PIX_RGBA: return "rgba";
     case FXD_PIX_NV12: return "nv12";
     case FXD_PIX_I420: return "i420";
+    case FXD_PIX_YUYV: return "yuyv";
+    case FXD_PIX_UYVY: return "uyvy";
     default: return "?";
     }
 }
@@ -48,7 +57,7 @@ fxd_fill fxd_fill_default(fxd_pixfmt fmt)
     fxd_fill f = {{0, 0, 0, 0}};
     if (fmt == FXD_PIX_RGBA)
         f.v[3] = 255;
-    if (fxd_pixfmt_is_420(fmt)) {
+    if (fxd_pixfmt_is_420(fmt) || fxd_pixfmt_is_422(fmt)) {
         f.v[0] = 16;
         f.v[1] = 128;
         f.v[2] = 128;
@@ -63,6 +72,8 @@ void fxd_plane_dims(fxd_pixfmt fmt, unsigned plane, uint32_t w, uint32_t h,
         w = w / 2u + (w & 1u);
         h = h / 2u + (h & 1u);
     }
+    if (fxd_pixfmt_is_422(fmt))
+        w = w / 2u + (w & 1u); /* macropixels */
     *pw = w;
     *ph = h;
 }

@@ -10,6 +10,7 @@
 #include "fxdewarp/mapfile.h"
 #include "fxdewarp/status.h"
 #include "le.h"
+#include "tile_internal.h"
 
 unsigned fxd_map_entry_size(unsigned entry_format)
 {
@@ -102,11 +103,13 @@ static int open_map_section(const fxd_map *m, const fxd_map_section *s, fxd_map_
     uint32_t need_fmt, all;
     uint64_t bytes;
 
-    if (s->plane == FXD_PLANE_CHROMA) {
+    if (s->plane == FXD_PLANE_CHROMA || s->plane == FXD_PLANE_CHROMA422) {
         w = half_up(w);
-        h = half_up(h);
         sw = half_up(sw);
-        sh = half_up(sh);
+        if (s->plane == FXD_PLANE_CHROMA) {
+            h = half_up(h);
+            sh = half_up(sh);
+        }
         if (sw < 2u || sh < 2u)
             return FXD_E_MAP_DIMS;
     } else if (s->plane != FXD_PLANE_FULL) {
@@ -160,11 +163,13 @@ static int plane_dims(const fxd_map *m, uint16_t plane, uint32_t *w, uint32_t *h
     *h = m->out_height;
     *sw = m->src_width;
     *sh = m->src_height;
-    if (plane == FXD_PLANE_CHROMA) {
-        *w = half_up(*w);
-        *h = half_up(*h);
+    if (plane == FXD_PLANE_CHROMA || plane == FXD_PLANE_CHROMA422) {
+        *w = half_up(*w); /* 4:2:2 (plane 2): half width, every row */
         *sw = half_up(*sw);
-        *sh = half_up(*sh);
+        if (plane == FXD_PLANE_CHROMA) {
+            *h = half_up(*h);
+            *sh = half_up(*sh);
+        }
         if (*sw < 2u || *sh < 2u)
             return FXD_E_MAP_DIMS;
     } else if (plane != FXD_PLANE_FULL) {
@@ -286,6 +291,23 @@ static int open_spans_section(const fxd_map *m, const fxd_map_section *s, fxd_ma
     return check_spans(mp->spans, h, mp->span_list, mp->span_list_len, w);
 }
 
+static int is_chroma_id(unsigned plane)
+{
+    return plane == FXD_PLANE_CHROMA || plane == FXD_PLANE_CHROMA422;
+}
+
+/* A chroma section's plane id against the header siting: plane 2 belongs
+ * to 4:2:2 maps only (elsewhere it is an invalid plane, as it was before
+ * 4:2:2 existed), and a 4:2:2 map has no plane 1. */
+static int check_chroma_id(const fxd_map *m, unsigned plane)
+{
+    if (plane == FXD_PLANE_CHROMA422 && !FXD_SITING_IS_422(m->chroma_siting))
+        return FXD_E_MAP_SECTION_PARAM;
+    if (plane == FXD_PLANE_CHROMA && FXD_SITING_IS_422(m->chroma_siting))
+        return FXD_E_MAP_CHROMA_PLANE;
+    return FXD_OK;
+}
+
 static int check_text(const uint8_t *t, uint32_t n)
 {
     uint32_t i;
@@ -301,6 +323,9 @@ static int open_sections(fxd_map *m)
                                (uint64_t)m->section_count * FXD_MAP_SECTION_ENTRY_SIZE;
     uint64_t prev_end = table_end;
     uint32_t i;
+    unsigned chroma_id = 0; /* plane id of the chroma sections seen */
+    fxd_map_section tiles[2]; /* TILES of the full and the chroma plane, checked last */
+    unsigned have_tiles = 0, p;
     int st;
 
     for (i = 0; i < m->section_count; i++) {
@@ -331,9 +356,14 @@ static int open_sections(fxd_map *m)
         case FXD_SECT_COORD:
         case FXD_SECT_WEIGHTS:
         case FXD_SECT_MESH: {
-            fxd_map_plane *mp = s.plane == FXD_PLANE_CHROMA ? &m->chroma : &m->full;
-            if (s.plane <= FXD_PLANE_CHROMA && mp->type != 0u)
+            fxd_map_plane *mp = s.plane != FXD_PLANE_FULL ? &m->chroma : &m->full;
+            if (s.plane <= FXD_PLANE_CHROMA422 && mp->type != 0u)
                 return FXD_E_MAP_SECTION_DUP;
+            if (is_chroma_id(s.plane)) {
+                if ((st = check_chroma_id(m, s.plane)) != FXD_OK)
+                    return st;
+                chroma_id = s.plane;
+            }
             st = s.type == FXD_SECT_MESH ? open_mesh_section(m, &s, mp)
                                          : open_map_section(m, &s, mp);
             if (st != FXD_OK)
@@ -341,9 +371,23 @@ static int open_sections(fxd_map *m)
             break;
         }
         case FXD_SECT_SPANS:
-            st = open_spans_section(m, &s, s.plane == FXD_PLANE_CHROMA ? &m->chroma : &m->full);
+            if (is_chroma_id(s.plane)) {
+                if ((st = check_chroma_id(m, s.plane)) != FXD_OK)
+                    return st;
+                chroma_id = s.plane;
+            }
+            st = open_spans_section(m, &s, s.plane != FXD_PLANE_FULL ? &m->chroma : &m->full);
             if (st != FXD_OK)
                 return st;
+            break;
+        case FXD_SECT_TILES:
+            p = s.plane == FXD_PLANE_FULL ? 0u : 1u;
+            if (s.plane != FXD_PLANE_FULL && !is_chroma_id(s.plane))
+                return FXD_E_MAP_SECTION_PARAM;
+            if ((have_tiles & (1u << p)) != 0u)
+                return FXD_E_MAP_SECTION_DUP;
+            have_tiles |= 1u << p;
+            tiles[p] = s;
             break;
         default:
             if (s.flags & FXD_MAP_SECT_CRITICAL)
@@ -359,7 +403,17 @@ static int open_sections(fxd_map *m)
         return FXD_E_MAP_MESH_SPANS;
     if ((m->chroma_siting == FXD_SITING_NONE) != (m->chroma.type == 0u))
         return FXD_E_MAP_CHROMA;
-    return FXD_OK;
+    /* Tile plans last: they are checked against their planes' maps. */
+    for (p = 0; p < 2u; p++) {
+        if ((have_tiles & (1u << p)) == 0u)
+            continue;
+        if (p == 1u && tiles[1].plane != chroma_id)
+            return FXD_E_MAP_TILES_PARAM; /* a plan for a chroma plane the map has not */
+        st = fxdi_tiles_open(m->base, &tiles[p], p == 1u ? &m->chroma : &m->full);
+        if (st != FXD_OK)
+            return st;
+    }
+    return fxdi_tiles_pair(m);
 }
 
 static int open_map(fxd_map *m, const uint8_t *b, size_t len)
@@ -380,7 +434,7 @@ static int open_map(fxd_map *m, const uint8_t *b, size_t len)
     if (fxdi_le32(b + FXD_MAP_OFF_HSIZE) != FXD_MAP_HEADER_SIZE ||
         (b[FXD_MAP_OFF_RESERVED0] | b[FXD_MAP_OFF_RESERVED0 + 1] | b[FXD_MAP_OFF_RESERVED0 + 2]) != 0u ||
         fxdi_le32(b + FXD_MAP_OFF_FLAGS) != 0u || fxdi_le32(b + FXD_MAP_OFF_RESERVED1) != 0u ||
-        b[FXD_MAP_OFF_SITING] > FXD_SITING_TOPLEFT)
+        (b[FXD_MAP_OFF_SITING] > FXD_SITING_TOPLEFT && !FXD_SITING_IS_422(b[FXD_MAP_OFF_SITING])))
         return FXD_E_MAP_HEADER;
     fsize = fxdi_le32(b + FXD_MAP_OFF_FSIZE);
     if (fsize < FXD_MAP_HEADER_SIZE)

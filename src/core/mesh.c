@@ -1,8 +1,16 @@
 /*
  * mesh.c - mesh planes (map format v1.1): source positions interpolated
- * from a vertex grid, a chunk of a row at a time, written as dense COORD
- * entries on the stack and handed to the dense row kernels
- * (fxdi_remap_row), so the SIMD kernels serve meshes too.
+ * from a vertex grid. Two paths, bit-exact with each other:
+ *  - fused (SIMD builds, where the selected kernel has a mesh kernel for
+ *    the channel count): the column stage of a stretch of a row's cells
+ *    here, then a mesh row kernel (remap_sse2.c, remap_avx2.c,
+ *    remap_neon.c) that generates the positions in registers and samples
+ *    the source with them; the pixels of a span before the kernel's first
+ *    step and after its last take the chunked path;
+ *  - chunked (the reference, and everything else): a chunk of a row at a
+ *    time written as dense COORD entries on the stack and handed to the
+ *    dense row kernels (fxdi_remap_row). fxd_mesh_positions() returns its
+ *    positions.
  *
  * The arithmetic is defined in fxdewarp/mesh.h; the Q formats are repeated
  * at every shift below. All lanes are uint32_t. Pixels outside the row's
@@ -33,6 +41,7 @@ typedef struct mesh_row {
     uint32_t rnd1, rnd2;      /* 2^(r-1) (0 when r = 0) and 2^(h-1) */
     unsigned s, h, r;         /* step, horizontal extra bits, stage-1 shift */
     unsigned efmt, esz, half; /* vertex format, bytes per vertex, per component */
+    uint32_t gw;              /* vertex columns */
 } mesh_row;
 
 static void mesh_init(const fxd_map_plane *mp, mesh_row *m)
@@ -49,6 +58,7 @@ static void mesh_init(const fxd_map_plane *mp, mesh_row *m)
     m->efmt = mp->entry_format;
     m->esz = mp->entry_size;
     m->half = mp->entry_size / 2u;
+    m->gw = mp->grid_width;
     m->top = m->bot = mp->entries;
     m->b = m->nb = 0;
 }
@@ -243,6 +253,110 @@ static int span_get(span_it *it, uint32_t *x0, uint32_t *x1)
     return 1;
 }
 
+/* The chunked path: positions of pixels [x0, x1) of the row a chunk at a
+ * time as COORD entries in buf, then the dense row kernel. */
+static void run_chunked(const mesh_row *m, fxd_map_plane *chunk, uint8_t *buf, uint32_t x0,
+                        uint32_t x1, const uint8_t *src, size_t ss, uint8_t *d, unsigned nch,
+                        const uint8_t *fill)
+{
+    while (x0 < x1) {
+        uint32_t n = x1 - x0 < FXD_MESH_CHUNK ? x1 - x0 : FXD_MESH_CHUNK;
+        gen_chunk(m, x0, n, buf, chunk->entry_format);
+        chunk->width = n;
+        chunk->row_bytes = (size_t)n * chunk->entry_size;
+        fxdi_remap_row(chunk, buf, src, ss, d + (size_t)x0 * nch, nch, fill);
+        x0 += n;
+    }
+}
+
+#if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
+/* The fused path (remap_internal.h, "Mesh row kernels"): a kernel call
+ * does at most FXDI_MESH_STRETCH pixels, whose cells' column stage is on
+ * the stack (6 x FXDI_MESH_NCOL x 4 bytes, 6.4 KB; SIMD builds only). */
+#define FXDI_MESH_STRETCH 1024u
+#define FXDI_MESH_NCOL (FXDI_MESH_STRETCH / 4u + 2u + FXDI_MESH_PAD)
+
+/* The same through an architecture's vectorised column stage. */
+static void mesh_cols_simd(const mesh_row *m, fxdi_mesh_cols_fn fn, uint32_t i0, uint32_t nc,
+                           uint32_t *col)
+{
+    uint32_t lx[FXDI_MESH_NCOL], ly[FXDI_MESH_NCOL];
+    fxdi_mesh_stage st;
+    st.vb = m->b;
+    st.nvb = m->nb;
+    st.off = m->off;
+    st.rnd1 = m->rnd1;
+    st.bias = m->rnd2 - (m->off << m->h);
+    st.r = m->r;
+    st.s = m->s;
+    st.esz = m->esz;
+    st.avail = m->gw - i0;
+    fn(m->top + (size_t)i0 * m->esz, m->bot + (size_t)i0 * m->esz, nc, &st, lx, ly, col,
+       col + FXDI_MESH_NCOL, col + 2u * FXDI_MESH_NCOL, col + 3u * FXDI_MESH_NCOL);
+}
+
+/* The column stage of cells i0 .. i0 + nc - 1, as the kernels take it:
+ * b = (L'(i) << s) + 2^(h-1) - (O << h), d = L'(i+1) - L'(i), both modulo
+ * 2^32 (UQ16.(F+h) before the offset), then FXDI_MESH_PAD zeros. */
+static void mesh_cols(const mesh_row *m, uint32_t i0, uint32_t nc, uint32_t *col)
+{
+    uint32_t *bx = col, *dx = col + FXDI_MESH_NCOL, *by = dx + FXDI_MESH_NCOL,
+             *dy = by + FXDI_MESH_NCOL;
+    const uint32_t bias = m->rnd2 - (m->off << m->h);
+    uint32_t k, lx = column(m, i0, 0), ly = column(m, i0, m->half);
+    for (k = 0; k < nc; k++) {
+        const uint32_t nx = column(m, i0 + k + 1u, 0), ny = column(m, i0 + k + 1u, m->half);
+        bx[k] = (lx << m->s) + bias;
+        by[k] = (ly << m->s) + bias;
+        dx[k] = nx - lx;
+        dy[k] = ny - ly;
+        lx = nx;
+        ly = ny;
+    }
+    for (; k < nc + FXDI_MESH_PAD; k++)
+        bx[k] = dx[k] = by[k] = dy[k] = 0;
+}
+
+/* Pixels [x0, x1) of the row: the leading pixels up to a multiple of the
+ * kernel's step and the trailing ones past the last multiple take the
+ * chunked path, the rest the kernel, FXDI_MESH_STRETCH pixels a call. */
+static void run_fused(const mesh_row *m, fxdi_mesh_fn fn, uint32_t step, fxdi_mesh_cols_fn cfn,
+                      fxd_map_plane *chunk, uint8_t *buf, uint32_t x0, uint32_t x1,
+                      const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill)
+{
+    uint32_t col[4u * FXDI_MESH_NCOL];
+    fxdi_mesh_cols c;
+    uint32_t a = (x0 + step - 1u) & ~(step - 1u), b;
+    if (a >= x1) {
+        run_chunked(m, chunk, buf, x0, x1, src, ss, d, nch, fill);
+        return;
+    }
+    b = a + ((x1 - a) & ~(step - 1u));
+    run_chunked(m, chunk, buf, x0, a, src, ss, d, nch, fill);
+    c.bx = col;
+    c.dx = col + FXDI_MESH_NCOL;
+    c.by = col + 2u * FXDI_MESH_NCOL;
+    c.dy = col + 3u * FXDI_MESH_NCOL;
+    c.xmax = m->xmax;
+    c.ymax = m->ymax;
+    c.s = m->s;
+    c.h = m->h;
+    c.F = chunk->frac_bits;
+    while (a < b) {
+        const uint32_t n = b - a < FXDI_MESH_STRETCH ? b - a : FXDI_MESH_STRETCH;
+        const uint32_t i0 = a >> m->s, nc = ((a + n - 1u) >> m->s) - i0 + 1u;
+        c.i0 = i0;
+        if (cfn != NULL)
+            mesh_cols_simd(m, cfn, i0, nc, col);
+        else
+            mesh_cols(m, i0, nc, col);
+        fn(&c, a, n, src, ss, chunk->src_width, chunk->src_height, d + (size_t)a * nch);
+        a += n;
+    }
+    run_chunked(m, chunk, buf, b, x1, src, ss, d, nch, fill);
+}
+#endif
+
 void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, size_t ss,
                    uint8_t *dst, size_t ds, const uint8_t *fill, uint32_t y0, uint32_t y1)
 {
@@ -251,6 +365,18 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
     mesh_row m;
     uint32_t y;
     const unsigned ofmt = chunk_format(mp);
+#if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
+    /* the fused kernel, under the row kernels' conditions */
+    const fxdi_mesh_set *ms = fxdi_mesh_kernels();
+    fxdi_mesh_fn fn = NULL;
+    uint32_t step = 1;
+    if (ms != NULL && nch >= 1u && nch <= 4u && ms->fn[nch - 1u] != NULL &&
+        mp->src_width >= 2u && mp->src_height >= 2u && ss >= (size_t)mp->src_width * nch &&
+        ss <= FXDI_SIMD_MAX_STRIDE) {
+        fn = ms->fn[nch - 1u];
+        step = ms->step[nch - 1u];
+    }
+#endif
 
     mesh_init(mp, &m);
     memset(&chunk, 0, sizeof chunk);
@@ -271,14 +397,12 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
         span_first(mp, y, &it);
         while (span_get(&it, &x0, &x1)) {
             fill_run(d + (size_t)end * nch, x0 - end, nch, fill);
-            while (x0 < x1) {
-                uint32_t n = x1 - x0 < FXD_MESH_CHUNK ? x1 - x0 : FXD_MESH_CHUNK;
-                gen_chunk(&m, x0, n, buf, ofmt);
-                chunk.width = n;
-                chunk.row_bytes = (size_t)n * chunk.entry_size;
-                fxdi_remap_row(&chunk, buf, src, ss, d + (size_t)x0 * nch, nch, fill);
-                x0 += n;
-            }
+#if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
+            if (fn != NULL)
+                run_fused(&m, fn, step, ms->cols, &chunk, buf, x0, x1, src, ss, d, nch, fill);
+            else
+#endif
+                run_chunked(&m, &chunk, buf, x0, x1, src, ss, d, nch, fill);
             end = x1;
         }
         fill_run(d + (size_t)end * nch, mp->width - end, nch, fill);

@@ -402,43 +402,82 @@ static inline void corner_u24(const uint8_t *a, const uint8_t *b, uint32_t keep,
     *by = min32(ld24(a + 3), ld24(b + 3)) & keep;
 }
 
+/*
+ * Sixteen pixels from 32-bit positions X, Y (Q.F): Xa, Ya pixels 0..3 |
+ * 8..11, Xb, Yb 4..7 | 12..15. c1_prep: the lanes' corners and the
+ * relative coordinates, and with `mesh` the corners' offsets o0, o1 (else
+ * the caller's, from the same corners); c1_run: windows, else gathers
+ * (`mesh`: every position valid; otherwise entries may be invalid).
+ */
+typedef struct c1_block {
+    __m256i Xa, Ya, Xb, Yb, dx, dy;
+    size_t o0, o1;
+} c1_block;
+
+FXDI_INLINE void c1_prep(c1_block *k, size_t ss, const unsigned F, const int mesh)
+{
+    const uint32_t keep = 0xFFFFFFu << F & 0xFFFFFFu;
+    /* the corners in vector code: pixels 0 | 8 are Xa's dword 0, 7 | 15
+     * Xb's dword 3 */
+    const __m256i cbx = _mm256_and_si256(
+        _mm256_min_epu32(_mm256_shuffle_epi32(k->Xa, 0x00), _mm256_shuffle_epi32(k->Xb, 0xFF)), SET32(keep));
+    const __m256i cby = _mm256_and_si256(
+        _mm256_min_epu32(_mm256_shuffle_epi32(k->Ya, 0x00), _mm256_shuffle_epi32(k->Yb, 0xFF)), SET32(keep));
+    if (mesh) {
+        const __m256i o = gather_offsets(cbx, cby, _mm256_setzero_si256(), ss, 1, F);
+        k->o0 = (uint32_t)_mm256_cvtsi256_si32(o);
+        k->o1 = (uint32_t)_mm256_extract_epi32(o, 4);
+    }
+    /* relative coordinates, saturated to int16: far ones fail the checks */
+    k->dx = _mm256_packs_epi32(_mm256_sub_epi32(k->Xa, cbx), _mm256_sub_epi32(k->Xb, cbx));
+    k->dy = _mm256_packs_epi32(_mm256_sub_epi32(k->Ya, cby), _mm256_sub_epi32(k->Yb, cby));
+}
+
+FXDI_INLINE void c1_run(const c1_block *k, const uint8_t *src, size_t ss, const win_lims *wl, uint8_t *d,
+                        __m256i fill, const unsigned F, const int mesh)
+{
+    __m256i tt, tb;
+    if (win_fetch(src, ss, wl, k->o0, k->o1, k->dx, k->dy, &tt, &tb, F, 1, 0, k->dx)) {
+        store_2x8(d, blend16(tt, tb, k->dx, k->dy, F), ORDER_NATURAL);
+    } else {
+        const __m256i all = SET32(0xFFFFFF), lo = SET32(0xFFFF);
+        const __m256i ia = mesh ? _mm256_setzero_si256() : _mm256_cmpeq_epi32(k->Xa, all);
+        const __m256i ib = mesh ? _mm256_setzero_si256() : _mm256_cmpeq_epi32(k->Xb, all);
+        const __m256i inv = _mm256_packs_epi32(ia, ib);
+        __m256i r, x, y;
+        if (!mesh && _mm256_movemask_epi8(inv) == -1) {
+            store_2x8(d, fill, ORDER_NATURAL);
+            return;
+        }
+        gather_c1(src, ss, gather_offsets(k->Xa, k->Ya, ia, ss, 1, F), gather_offsets(k->Xb, k->Yb, ib, ss, 1, F),
+                  &tt, &tb);
+        x = _mm256_packus_epi32(_mm256_and_si256(k->Xa, lo), _mm256_and_si256(k->Xb, lo));
+        y = _mm256_packus_epi32(_mm256_and_si256(k->Ya, lo), _mm256_and_si256(k->Yb, lo));
+        r = blend16(tt, tb, x, y, F);
+        store_2x8(d, mesh ? r : _mm256_blendv_epi8(r, fill, inv), ORDER_NATURAL);
+    }
+}
+
 FXDI_INLINE void c1_u24_16(const uint8_t *e, const uint8_t *src, size_t ss, const win_lims *wl,
                            uint8_t *d, __m256i fill, const unsigned F)
 {
     const uint32_t keep = 0xFFFFFFu << F & 0xFFFFFFu;
     uint32_t bx0, by0, bx1, by1;
-    __m256i Xa, Ya, Xb, Yb, cbx, cby, dx, dy, tt, tb;
-    size_t o0, o1;
+    __m256i Xa, Ya, Xb, Yb;
     u24_decode4x2(e, e + 48, 0, &Xa, &Ya);      /* pixels 0..3 | 8..11 */
     u24_decode4x2(e + 24, e + 72, 1, &Xb, &Yb); /* pixels 4..7 | 12..15 */
     corner_u24(e, e + 42, keep, &bx0, &by0);
     corner_u24(e + 48, e + 90, keep, &bx1, &by1);
-    o0 = (size_t)(by0 >> F) * ss + (bx0 >> F);
-    o1 = (size_t)(by1 >> F) * ss + (bx1 >> F);
-    /* the corners again in vector code: pixels 0 | 8 are Xa's dword 0,
-     * 7 | 15 Xb's dword 3 */
-    cbx = _mm256_and_si256(_mm256_min_epu32(_mm256_shuffle_epi32(Xa, 0x00), _mm256_shuffle_epi32(Xb, 0xFF)),
-                           SET32(keep));
-    cby = _mm256_and_si256(_mm256_min_epu32(_mm256_shuffle_epi32(Ya, 0x00), _mm256_shuffle_epi32(Yb, 0xFF)),
-                           SET32(keep));
-    /* relative coordinates, saturated to int16: far ones fail the checks */
-    dx = _mm256_packs_epi32(_mm256_sub_epi32(Xa, cbx), _mm256_sub_epi32(Xb, cbx));
-    dy = _mm256_packs_epi32(_mm256_sub_epi32(Ya, cby), _mm256_sub_epi32(Yb, cby));
-    if (win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, 1, 0, dx)) {
-        store_2x8(d, blend16(tt, tb, dx, dy, F), ORDER_NATURAL);
-    } else {
-        const __m256i all = SET32(0xFFFFFF), lo = SET32(0xFFFF);
-        const __m256i ia = _mm256_cmpeq_epi32(Xa, all), ib = _mm256_cmpeq_epi32(Xb, all);
-        const __m256i inv = _mm256_packs_epi32(ia, ib);
-        if (_mm256_movemask_epi8(inv) == -1) {
-            store_2x8(d, fill, ORDER_NATURAL);
-            return;
-        }
-        gather_c1(src, ss, gather_offsets(Xa, Ya, ia, ss, 1, F), gather_offsets(Xb, Yb, ib, ss, 1, F),
-                  &tt, &tb);
-        dx = _mm256_packus_epi32(_mm256_and_si256(Xa, lo), _mm256_and_si256(Xb, lo));
-        dy = _mm256_packus_epi32(_mm256_and_si256(Ya, lo), _mm256_and_si256(Yb, lo));
-        store_2x8(d, _mm256_blendv_epi8(blend16(tt, tb, dx, dy, F), fill, inv), ORDER_NATURAL);
+    {
+        c1_block k;
+        k.Xa = Xa;
+        k.Ya = Ya;
+        k.Xb = Xb;
+        k.Yb = Yb;
+        k.o0 = (size_t)(by0 >> F) * ss + (bx0 >> F);
+        k.o1 = (size_t)(by1 >> F) * ss + (bx1 >> F);
+        c1_prep(&k, ss, F, 0);
+        c1_run(&k, src, ss, wl, d, fill, F, 0);
     }
 }
 
@@ -631,6 +670,399 @@ const fxdi_kernel_set fxdi_kernels_avx2 = {
     {{16, 8, 4, 4}, {16, 8, 4, 4}, {8, 4, 2, 2}},
 };
 
+
+/* ---- Mesh maps: the fused kernels ---------------------------------------------------
+ * remap_internal.h ("Mesh row kernels"): positions generated in registers
+ * from the row's column stage and sampled at once, no entries in memory.
+ * A vector's lanes are pixels x + KL (KL: the lanes' pixel offsets in the
+ * step, x a multiple of the step). Each group of four lanes lies in one
+ * cell (4 | S); lane L is in cell (x >> s) + (KL >> s) at a = (x & (S-1))
+ * + (KL & (S-1)) (one of the terms is 0), so with k = (x >> s) - i0
+ *   pos = clamp((b[k + (KL >> s)] + a d[k + (KL >> s)]) >>a h, 0, max)
+ * with b, d picked per lane by vpermd (a broadcast when S covers the
+ * step), the product in vpmulld (modulo 2^32, as the scalar stepping),
+ * the arithmetic shift and the clamp in signed 32-bit lanes. Then the
+ * dense kernels' fetch (windows, else gathers) and arithmetic; corners
+ * from the vector positions. Steps: 16 pixels (one channel), 8 (two), 4
+ * (three, four). mesh_cols_avx2: the column stage, eight columns a vector.
+ */
+
+/* The lanes' cell offsets and in-cell offsets for pixel offsets kl. */
+typedef struct mesh_lanes {
+    __m256i idx, ka;
+} mesh_lanes;
+
+static mesh_lanes mesh_lanes_of(__m256i kl, unsigned s)
+{
+    mesh_lanes l;
+    l.idx = _mm256_srli_epi32(kl, (int)s);
+    l.ka = _mm256_and_si256(kl, SET32((1u << s) - 1u));
+    return l;
+}
+
+/* Eight positions of one axis: b, d at cell k, lanes' a = a0 + ka. */
+FXDI_INLINE __m256i mesh_pos(const uint32_t *b, const uint32_t *dd, uint32_t k, __m256i a0,
+                             const mesh_lanes *l, __m128i h, __m256i maxv)
+{
+    const __m256i B = _mm256_permutevar8x32_epi32(LOADU(b + k), l->idx);
+    const __m256i D = _mm256_permutevar8x32_epi32(LOADU(dd + k), l->idx);
+    __m256i p = _mm256_add_epi32(B, _mm256_mullo_epi32(_mm256_add_epi32(a0, l->ka), D));
+    p = _mm256_sra_epi32(p, h); /* q - O, signed */
+    return _mm256_min_epi32(_mm256_max_epi32(p, _mm256_setzero_si256()), maxv);
+}
+
+/* The same in one cell (S covers the step): the lanes' a are a0 + kl, one
+ * b + a0 d broadcast (scalar, modulo 2^32) plus kl d (vpmulld); *pb gets
+ * the lanes four pixels further (kl + 4) when pb is not NULL. */
+FXDI_INLINE __m256i mesh_pos_bc(const uint32_t *b, const uint32_t *dd, uint32_t k, uint32_t a0,
+                                __m256i kl, __m128i h, __m256i maxv, __m256i *pb)
+{
+    const __m256i D = SET32(dd[k]), z = _mm256_setzero_si256();
+    const __m256i p = _mm256_add_epi32(SET32(b[k] + a0 * dd[k]), _mm256_mullo_epi32(kl, D));
+    if (pb != NULL)
+        *pb = _mm256_min_epi32(
+            _mm256_max_epi32(_mm256_sra_epi32(_mm256_add_epi32(p, _mm256_slli_epi32(D, 2)), h), z), maxv);
+    return _mm256_min_epi32(_mm256_max_epi32(_mm256_sra_epi32(p, h), z), maxv);
+}
+
+/* The positions of the sixteen pixels at x, and their corners. */
+FXDI_INLINE void mesh_c1_gen(const fxdi_mesh_cols *c, uint32_t x, const mesh_lanes *la, const mesh_lanes *lb,
+                             __m256i kla, __m128i h, __m256i xmax, __m256i ymax, size_t ss, c1_block *k,
+                             const unsigned F, const int bc)
+{
+    const uint32_t i = (x >> c->s) - c->i0, a = x & ((1u << c->s) - 1u);
+    if (bc) {
+        k->Xa = mesh_pos_bc(c->bx, c->dx, i, a, kla, h, xmax, &k->Xb);
+        k->Ya = mesh_pos_bc(c->by, c->dy, i, a, kla, h, ymax, &k->Yb);
+    } else {
+        const __m256i a0 = SET32(a);
+        k->Xa = mesh_pos(c->bx, c->dx, i, a0, la, h, xmax);
+        k->Ya = mesh_pos(c->by, c->dy, i, a0, la, h, ymax);
+        k->Xb = mesh_pos(c->bx, c->dx, i, a0, lb, h, xmax);
+        k->Yb = mesh_pos(c->by, c->dy, i, a0, lb, h, ymax);
+    }
+    c1_prep(k, ss, F, 1);
+}
+
+/* One step: positions, corners, fetch. (Generating the next step's
+ * positions before this step's fetch, software pipelining, measured no
+ * faster on Zen 1: the steps are throughput-bound, not latency-bound.) */
+FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                              size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F,
+                              const int bc)
+{
+    const win_lims wl = win_limits(ss, sw, sh, 1);
+    const __m256i kla = _mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11);
+    const mesh_lanes la = mesh_lanes_of(kla, c->s);
+    const mesh_lanes lb = mesh_lanes_of(_mm256_setr_epi32(4, 5, 6, 7, 12, 13, 14, 15), c->s);
+    const __m128i h = _mm_cvtsi32_si128((int)c->h);
+    const __m256i xmax = SET32(c->xmax), ymax = SET32(c->ymax);
+    const uint32_t end = x + n;
+    c1_block k;
+    for (; x < end; x += 16, d += 16) {
+        mesh_c1_gen(c, x, &la, &lb, kla, h, xmax, ymax, ss, &k, F, bc);
+        c1_run(&k, src, ss, &wl, d, _mm256_setzero_si256(), F, 1);
+    }
+}
+
+/* 2P pixels of nch channels (P = 4 for two, 2 for three and four) from X,
+ * Y: pixels in dwords 0..P-1 of each lane (lane 0 the first P).
+ * mesh_cn_prep: corners, their offsets, the words' relative coordinates;
+ * mesh_cn_run: windows, else gathers. */
+typedef struct cn_block {
+    __m256i X, Y, dx, dy;
+    size_t o0, o1;
+} cn_block;
+
+FXDI_INLINE __m256i mesh_cn_rep(const unsigned nch)
+{
+    return nch == 2u ? SET8x2(0, 1, 0, 1, 2, 3, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7)
+                     : SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
+}
+
+FXDI_INLINE void mesh_cn_prep(cn_block *k, size_t ss, const unsigned nch, const unsigned F)
+{
+    const uint32_t keep = 0xFFFFFFu << F & 0xFFFFFFu;
+    /* dword P-1 of each lane: the shuffle's immediate must be a constant */
+    const __m256i lx = nch == 2u ? _mm256_shuffle_epi32(k->X, 0xFF) : _mm256_shuffle_epi32(k->X, 0x55);
+    const __m256i ly = nch == 2u ? _mm256_shuffle_epi32(k->Y, 0xFF) : _mm256_shuffle_epi32(k->Y, 0x55);
+    const __m256i rep = mesh_cn_rep(nch);
+    const __m256i cbx = _mm256_and_si256(
+        _mm256_min_epu32(_mm256_shuffle_epi32(k->X, 0x00), lx), SET32(keep));
+    const __m256i cby = _mm256_and_si256(
+        _mm256_min_epu32(_mm256_shuffle_epi32(k->Y, 0x00), ly), SET32(keep));
+    const __m256i o = gather_offsets(cbx, cby, _mm256_setzero_si256(), ss, nch, F);
+    /* (dx, dy) saturated to int16, words dx0..dx3 dy0..dy3 a lane, then
+     * each pixel's repeated for its channels */
+    const __m256i p = _mm256_packs_epi32(_mm256_sub_epi32(k->X, cbx), _mm256_sub_epi32(k->Y, cby));
+    k->o0 = (uint32_t)_mm256_cvtsi256_si32(o);
+    k->o1 = (uint32_t)_mm256_extract_epi32(o, 4);
+    k->dx = _mm256_shuffle_epi8(p, rep);
+    k->dy = _mm256_shuffle_epi8(p, _mm256_add_epi8(rep, _mm256_set1_epi8(8)));
+}
+
+FXDI_INLINE void mesh_cn_run(const cn_block *k, const uint8_t *src, size_t ss, const win_lims *wl, uint8_t *d,
+                             const unsigned nch, const unsigned F)
+{
+    __m256i tt, tb, r, dx = k->dx, dy = k->dy;
+    if (!win_fetch(src, ss, wl, k->o0, k->o1, dx, dy, &tt, &tb, F, nch, 0, dx)) {
+        const __m256i rep = mesh_cn_rep(nch);
+        const __m256i f = _mm256_packs_epi32(_mm256_and_si256(k->X, SET32(0x7FFF)),
+                                             _mm256_and_si256(k->Y, SET32(0x7FFF)));
+        gather_cn(src, ss, gather_offsets(k->X, k->Y, _mm256_setzero_si256(), ss, nch, F), &tt, &tb, nch);
+        dx = _mm256_shuffle_epi8(f, rep);
+        dy = _mm256_shuffle_epi8(f, _mm256_add_epi8(rep, _mm256_set1_epi8(8)));
+    }
+    r = blend16(tt, tb, dx, dy, F);
+    if (nch == 3u)
+        store_rgb4(d, r);
+    else
+        store_2x8(d, r, ORDER_NATURAL);
+}
+
+/* The positions of the step at x and their corners. */
+FXDI_INLINE void mesh_cn_gen(const fxdi_mesh_cols *c, uint32_t x, const mesh_lanes *l, __m256i kl, __m128i h,
+                             __m256i xmax, __m256i ymax, size_t ss, cn_block *k, const unsigned nch,
+                             const unsigned F, const int bc)
+{
+    const uint32_t i = (x >> c->s) - c->i0, a = x & ((1u << c->s) - 1u);
+    if (bc) {
+        k->X = mesh_pos_bc(c->bx, c->dx, i, a, kl, h, xmax, NULL);
+        k->Y = mesh_pos_bc(c->by, c->dy, i, a, kl, h, ymax, NULL);
+    } else {
+        const __m256i a0 = SET32(a);
+        k->X = mesh_pos(c->bx, c->dx, i, a0, l, h, xmax);
+        k->Y = mesh_pos(c->by, c->dy, i, a0, l, h, ymax);
+    }
+    mesh_cn_prep(k, ss, nch, F);
+}
+
+/* One step at a time, as mesh_c1_loop. */
+FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                              size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned nch,
+                              const unsigned F, const int bc)
+{
+    const win_lims wl = win_limits(ss, sw, sh, nch);
+    const unsigned step = nch == 2u ? 8u : 4u;
+    const __m256i kl = nch == 2u ? _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)
+                                 : _mm256_setr_epi32(0, 1, 1, 1, 2, 3, 3, 3);
+    const mesh_lanes l = mesh_lanes_of(kl, c->s);
+    const __m128i h = _mm_cvtsi32_si128((int)c->h);
+    const __m256i xmax = SET32(c->xmax), ymax = SET32(c->ymax);
+    const uint32_t end = x + n;
+    cn_block k;
+    for (; x < end; x += step, d += step * nch) {
+        mesh_cn_gen(c, x, &l, kl, h, xmax, ymax, ss, &k, nch, F, bc);
+        mesh_cn_run(&k, src, ss, &wl, d, nch, F);
+    }
+}
+
+/* bc: the step lies in one cell (S >= step), b and d broadcast */
+#define MESH_LOOP(call, F, stepbits)      \
+    do {                                  \
+        if (c->s >= (stepbits))           \
+            call(F, 1);                   \
+        else                              \
+            call(F, 0);                   \
+    } while (0)
+#define MESH_DISPATCH(call, stepbits)                  \
+    switch (c->F) {                                    \
+    case 5: MESH_LOOP(call, 5, stepbits); break;       \
+    case 6: MESH_LOOP(call, 6, stepbits); break;       \
+    case 7: MESH_LOOP(call, 7, stepbits); break;       \
+    default: MESH_LOOP(call, 8, stepbits); break;      \
+    }
+
+#define MESH_C1(F, bc) mesh_c1_loop(c, x, n, src, ss, sw, sh, d, F, bc)
+#define MESH_C2(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 2, F, bc)
+#define MESH_C3(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 3, F, bc)
+#define MESH_C4(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 4, F, bc)
+
+static FXDI_MESH_KERNEL(mesh_c1_avx2)
+{
+    MESH_DISPATCH(MESH_C1, 4u)
+}
+static FXDI_MESH_KERNEL(mesh_c2_avx2)
+{
+    MESH_DISPATCH(MESH_C2, 3u)
+}
+static FXDI_MESH_KERNEL(mesh_c3_avx2)
+{
+    MESH_DISPATCH(MESH_C3, 2u)
+}
+static FXDI_MESH_KERNEL(mesh_c4_avx2)
+{
+    MESH_DISPATCH(MESH_C4, 2u)
+}
+
+/* Eight vertices' U = V + O of both axes: S16 sign-extended from the
+ * 16-bit halves; S24 (48 bytes, 24 a lane from two loads) shuffled into the
+ * top three bytes of each dword and shifted back arithmetically. */
+FXDI_INLINE void mesh_vertices8(const uint8_t *p, unsigned esz, __m256i off, __m256i *ux, __m256i *uy)
+{
+    if (esz == 4u) {
+        const __m256i v = LOADU(p);
+        *ux = _mm256_add_epi32(_mm256_srai_epi32(_mm256_slli_epi32(v, 16), 16), off);
+        *uy = _mm256_add_epi32(_mm256_srai_epi32(v, 16), off);
+    } else {
+        const __m256i l0 = LOADU2(p + 24, p), l1 = LOADU2(p + 32, p + 8);
+        const __m256i x = _mm256_or_si256(
+            _mm256_shuffle_epi8(l0, SET8x2(-1, 0, 1, 2, -1, 6, 7, 8, -1, 12, 13, 14, -1, -1, -1, -1)),
+            _mm256_shuffle_epi8(l1, SET8x2(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 10, 11, 12)));
+        const __m256i y = _mm256_or_si256(
+            _mm256_shuffle_epi8(l0, SET8x2(-1, 3, 4, 5, -1, 9, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1)),
+            _mm256_shuffle_epi8(l1, SET8x2(-1, -1, -1, -1, -1, -1, -1, -1, -1, 7, 8, 9, -1, 13, 14, 15)));
+        *ux = _mm256_add_epi32(_mm256_srai_epi32(x, 8), off);
+        *uy = _mm256_add_epi32(_mm256_srai_epi32(y, 8), off);
+    }
+}
+
+/* One vertex's U = V + O, scalar. */
+static inline void mesh_vertex1(const uint8_t *p, unsigned esz, uint32_t off, uint32_t *ux, uint32_t *uy)
+{
+    if (esz == 4u) {
+        uint32_t t;
+        __builtin_memcpy(&t, p, 4);
+        *ux = (uint32_t)(int32_t)(int16_t)(t & 0xFFFFu) + off;
+        *uy = (uint32_t)(int32_t)(int16_t)(t >> 16) + off;
+    } else {
+        *ux = (ld24(p) ^ 0x800000u) + off - 0x800000u;
+        *uy = (ld24(p + 3) ^ 0x800000u) + off - 0x800000u;
+    }
+}
+
+/* The column stage, eight columns a step: L = U(top) (S - b) + U(bot) b
+ * (vpmulld, < 2^30), L' = (L + rnd1) >> r; the last columns scalar (the
+ * vertex rows may end there). Then b = (L' << s) + bias, d = L'(i+1) -
+ * L'(i). */
+static void mesh_cols_avx2(const uint8_t *top, const uint8_t *bot, uint32_t nc,
+                           const fxdi_mesh_stage *st, uint32_t *lx, uint32_t *ly, uint32_t *bx,
+                           uint32_t *dx, uint32_t *by, uint32_t *dy)
+{
+    const __m256i off = SET32(st->off), nvb = SET32(st->nvb), vb = SET32(st->vb), rnd = SET32(st->rnd1);
+    const __m256i bias = SET32(st->bias);
+    const __m128i r = _mm_cvtsi32_si128((int)st->r), s = _mm_cvtsi32_si128((int)st->s);
+    const unsigned esz = st->esz;
+    uint32_t k;
+    /* vector steps while the vertex rows have the eight columns */
+    for (k = 0; k <= nc && k + 8u <= st->avail; k += 8) {
+        __m256i tx, ty, ux, uy;
+        if (esz == 4u) {
+            mesh_vertices8(top + 4u * k, 4u, off, &tx, &ty);
+            mesh_vertices8(bot + 4u * k, 4u, off, &ux, &uy);
+        } else {
+            mesh_vertices8(top + 6u * k, 6u, off, &tx, &ty);
+            mesh_vertices8(bot + 6u * k, 6u, off, &ux, &uy);
+        }
+        tx = _mm256_add_epi32(_mm256_mullo_epi32(tx, nvb), _mm256_mullo_epi32(ux, vb));
+        ty = _mm256_add_epi32(_mm256_mullo_epi32(ty, nvb), _mm256_mullo_epi32(uy, vb));
+        _mm256_storeu_si256((__m256i *)(void *)(lx + k), _mm256_srl_epi32(_mm256_add_epi32(tx, rnd), r));
+        _mm256_storeu_si256((__m256i *)(void *)(ly + k), _mm256_srl_epi32(_mm256_add_epi32(ty, rnd), r));
+    }
+    for (; k <= nc; k++) {
+        uint32_t tx, ty, ux, uy;
+        mesh_vertex1(top + esz * k, esz, st->off, &tx, &ty);
+        mesh_vertex1(bot + esz * k, esz, st->off, &ux, &uy);
+        lx[k] = (tx * st->nvb + ux * st->vb + st->rnd1) >> st->r;
+        ly[k] = (ty * st->nvb + uy * st->vb + st->rnd1) >> st->r;
+    }
+    for (; k < nc + 1u + FXDI_MESH_PAD; k++)
+        lx[k] = ly[k] = 0;
+    for (k = 0; k < nc; k += 8) {
+        const __m256i x0 = LOADU(lx + k), x1 = LOADU(lx + k + 1u);
+        const __m256i y0 = LOADU(ly + k), y1 = LOADU(ly + k + 1u);
+        _mm256_storeu_si256((__m256i *)(void *)(bx + k), _mm256_add_epi32(_mm256_sll_epi32(x0, s), bias));
+        _mm256_storeu_si256((__m256i *)(void *)(dx + k), _mm256_sub_epi32(x1, x0));
+        _mm256_storeu_si256((__m256i *)(void *)(by + k), _mm256_add_epi32(_mm256_sll_epi32(y0, s), bias));
+        _mm256_storeu_si256((__m256i *)(void *)(dy + k), _mm256_sub_epi32(y1, y0));
+    }
+    for (k = nc; k < nc + FXDI_MESH_PAD; k++)
+        bx[k] = dx[k] = by[k] = dy[k] = 0;
+}
+
+const fxdi_mesh_set fxdi_mesh_avx2 = {
+    {mesh_c1_avx2, mesh_c2_avx2, mesh_c3_avx2, mesh_c4_avx2},
+    {16, 8, 4, 4},
+    mesh_cols_avx2,
+};
+#undef MESH_C1
+#undef MESH_C2
+#undef MESH_C3
+#undef MESH_C4
+#undef MESH_DISPATCH
+#undef MESH_LOOP
+/* ---- end of the mesh kernels ------------------------------------------------------- */
+
 #else
 typedef int fxdi_remap_avx2_empty; /* ISO C wants a declaration in every file */
 #endif
+
+/* ---- packed 4:2:2 ------------------------------------------------------------------
+ * The lane kernels of remap_422.h (YUYV, UYVY), coordinate maps, as in
+ * remap_sse2.c: the lane read as a plane of 2 (luma) or 4 (chroma)
+ * interleaved channels from the plane's first byte, a chunk at a time
+ * through this file's planar kernels (windows and gathers) into a buffer
+ * on the stack, then the lane's bytes (parity off) blended into the
+ * output row 32 bytes at a time, the other lane's kept. Steps: luma 16
+ * pixels, chroma 8 columns (32 bytes). Stored weights run the SSE2 lane
+ * kernels, as the planar ones do.
+ */
+#if FXDI_HAVE_AVX2
+
+#include "remap_422.h"
+
+#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
+
+/* d's bytes of parity off (0 even, 1 odd) from t, 32 at a time. */
+FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+{
+    const __m256i m = SET16(off ? 0xFF00u : 0x00FFu);
+    size_t i;
+    for (i = 0; i < bytes; i += 32)
+        _mm256_storeu_si256((__m256i *)(void *)(d + i),
+                            _mm256_blendv_epi8(LOADU(d + i), LOADU(t + i), m));
+}
+
+FXDI_INLINE void lane_loop(fxdi_row_fn planar, const uint8_t *e, uint32_t n, const uint8_t *src,
+                           size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const uint8_t *fill,
+                           unsigned bits, const unsigned u24, const unsigned uv,
+                           const unsigned off)
+{
+    const unsigned nch = uv ? 4u : 2u, es = u24 ? 6u : 4u;
+    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
+    uint32_t i, m;
+    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
+    if (uv)
+        f4[off + 2u] = fill[1];
+    for (i = 0; i < n; i += m) {
+        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
+        planar(e + (size_t)i * es, m, src, ss, sw, sh, tmp, f4, bits);
+        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
+    }
+}
+
+#define KERNEL_422(name, planar, u24, uv, off)                                          \
+    FXDI_ROW_KERNEL(name)                                                               \
+    {                                                                                   \
+        lane_loop(planar, e, n, src, ss, sw, sh, d, fill, bits, u24, uv, off);          \
+    }
+#define LANES_422(fmt, u24)                                                             \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y0_avx2, fxdi_remap_row_##fmt##_c2_avx2, u24, 0u, 0u) \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y1_avx2, fxdi_remap_row_##fmt##_c2_avx2, u24, 0u, 1u) \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_avx2, fxdi_remap_row_##fmt##_c4_avx2, u24, 1u, 0u) \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_avx2, fxdi_remap_row_##fmt##_c4_avx2, u24, 1u, 1u)
+
+LANES_422(coord_u16, 0u)
+LANES_422(coord_u24, 1u)
+
+#define LANE_FNS_422(fmt, arch)                                                          \
+    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,           \
+     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
+
+const fxdi_kernel_set_422 fxdi_kernels_422_avx2 = {
+    "avx2",
+    {LANE_FNS_422(coord_u16, avx2), LANE_FNS_422(coord_u24, avx2), LANE_FNS_422(weights, sse2)},
+    {{16, 16, 8, 8}, {16, 16, 8, 8}, {8, 8, 4, 4}},
+};
+
+#endif /* FXDI_HAVE_AVX2: packed 4:2:2 */

@@ -13,6 +13,7 @@
 #include "fxdewarp/remap.h"
 #include "fxdewarp/status.h"
 #include "le.h"
+#include "remap_422.h"
 #include "remap_internal.h"
 
 /* A freestanding build (-ffreestanding) turns memcpy into a real call;
@@ -207,6 +208,22 @@ const char *fxd_remap_kernel_name(void)
     }
 }
 
+const fxdi_mesh_set *fxdi_mesh_kernels(void)
+{
+    switch (kernel_resolve(kernel_sel)) {
+#if FXDI_HAVE_SSE2
+    case FXD_KERNEL_SSE2: return &fxdi_mesh_sse2;
+#endif
+#if FXDI_HAVE_AVX2
+    case FXD_KERNEL_AVX2: return &fxdi_mesh_avx2;
+#endif
+#if FXDI_HAVE_NEON
+    case FXD_KERNEL_NEON: return &fxdi_mesh_neon;
+#endif
+    default: return NULL;
+    }
+}
+
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
 /* The SIMD part of a row: runs the selected kernel on the leading multiple
  * of its step and returns how many entries it did (0: all scalar). */
@@ -325,13 +342,16 @@ int fxd_remap(const fxd_map *map, const fxd_const_image *src, const fxd_image *d
     np = fxd_pixfmt_planes(src->fmt);
     if (np == 0u || src->fmt != dst->fmt)
         return FXD_E_FORMAT;
-    if (fxd_pixfmt_is_420(src->fmt) && map->chroma.type == 0u)
+    if (fxd_pixfmt_is_420(src->fmt) &&
+        (map->chroma.type == 0u || FXD_SITING_IS_422(map->chroma_siting)))
         return FXD_E_FORMAT;
     if (src->width != map->src_width || src->height != map->src_height ||
         dst->width != map->out_width || dst->height != map->out_height)
         return FXD_E_SIZE;
     if (y0 >= y1 || y1 > map->out_height)
         return FXD_E_ARG;
+    if (fxd_pixfmt_is_422(src->fmt)) /* packed 4:2:2: remap_422.c */
+        return fxdi_remap_packed422(map, src, dst, fill, y0, y1);
     for (p = 0; p < np; p++) {
         const fxd_map_plane *mp = p == 0u ? &map->full : &map->chroma;
         st = check_plane(mp, fxd_pixfmt_plane_bpp(src->fmt, p), src->data[p], src->stride[p],

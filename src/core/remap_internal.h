@@ -105,4 +105,79 @@ FXDI_DECLARE_KERNELS(avx2);
 FXDI_DECLARE_KERNELS(neon);
 #endif
 
+/* ---- Mesh row kernels -------------------------------------------------------
+ * The fused mesh path (mesh.c): a kernel generates the positions of a
+ * stretch of a mesh row in registers and samples the source with them, no
+ * entries in memory. mesh.c computes the column stage of the stretch's
+ * cells (mesh.h: L'(i) for x and y) once, as
+ *   b[k] = (L'(i) << s) + 2^(h-1) - (O << h)    mod 2^32
+ *   d[k] = L'(i + 1) - L'(i)                     mod 2^32
+ * for cell i = i0 + k. Pixel x = (i << s) + a then has, in a signed
+ * 32-bit lane,
+ *   pos = clamp((int32_t)(b[k] + a * d[k]) >> h, 0, max)   (arithmetic shift)
+ * which is mesh.h's q - O clamped: b + a d is P + 2^(h-1) - (O << h) modulo
+ * 2^32, whose true value lies in [-(O << h), (O << h) + 2^(h-1)), inside
+ * int32 (O << h <= 2^30), and O << h is a multiple of 2^h.
+ *
+ * A kernel does pixels x .. x + n - 1 (x a multiple of its step, n a
+ * positive multiple of it) into d (n pixels of nch channels), reading only
+ * the source plane (sw x sh, pitch ss; the same limits as the row kernels:
+ * sw, sh >= 2, sw * nch <= ss <= FXDI_SIMD_MAX_STRIDE) and b, d at k = 0 ..
+ * ((x + n - 1) >> s) - i0 + FXDI_MESH_PAD - 1 (vector loads past the
+ * stretch's last cell read the padding). Bit-exact with the scalar path. */
+#define FXDI_MESH_PAD 8u
+
+typedef struct fxdi_mesh_cols {
+    const uint32_t *bx, *dx, *by, *dy; /* per cell, from cell i0 */
+    uint32_t i0;                       /* the first cell */
+    uint32_t xmax, ymax;               /* largest positions, Q.F */
+    unsigned s, h, F;                  /* step bits, row accumulator extra bits, fraction bits */
+} fxdi_mesh_cols;
+
+typedef void (*fxdi_mesh_fn)(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                             size_t ss, uint32_t sw, uint32_t sh, uint8_t *d);
+
+#define FXDI_MESH_KERNEL(name)                                                              \
+    void name(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src, size_t ss, \
+              uint32_t sw, uint32_t sh, uint8_t *d)
+
+/* The column stage, vectorised (optional): L'(i) of columns 0 .. nc of
+ * the vertex rows top, bot (column 0 first; S16 or S24 vertices, esz 4 or
+ * 6 bytes), then b, d of cells 0 .. nc - 1 as above and FXDI_MESH_PAD zeros
+ * after them; lx, ly: scratch of nc + 1 + FXDI_MESH_PAD words each.
+ * L = U(top) (S - vb) + U(bot) vb, L' = (L + rnd1) >> r (mesh.h). */
+typedef struct fxdi_mesh_stage {
+    uint32_t vb, nvb;   /* the row's vertical weights b and S - b, Q0.s */
+    uint32_t off, rnd1; /* O = 2^(15+F); 2^(r-1) or 0 */
+    uint32_t bias;      /* 2^(h-1) - (O << h), modulo 2^32 */
+    unsigned r, s, esz;
+    uint32_t avail;     /* vertex columns the rows have from column 0 (> nc) */
+} fxdi_mesh_stage;
+
+typedef void (*fxdi_mesh_cols_fn)(const uint8_t *top, const uint8_t *bot, uint32_t nc,
+                                  const fxdi_mesh_stage *st, uint32_t *lx, uint32_t *ly,
+                                  uint32_t *bx, uint32_t *dx, uint32_t *by, uint32_t *dy);
+
+/* One architecture's mesh kernels by channel count ([nch - 1]; NULL: the
+ * chunked path of COORD entries); step a power of two, <= 16; cols NULL:
+ * the scalar column stage. */
+typedef struct fxdi_mesh_set {
+    fxdi_mesh_fn fn[4];
+    uint32_t step[4];
+    fxdi_mesh_cols_fn cols;
+} fxdi_mesh_set;
+
+/* The mesh kernels of the selected kernel (remap_c.c), NULL for scalar. */
+const fxdi_mesh_set *fxdi_mesh_kernels(void);
+
+#if FXDI_HAVE_SSE2
+extern const fxdi_mesh_set fxdi_mesh_sse2;
+#endif
+#if FXDI_HAVE_AVX2
+extern const fxdi_mesh_set fxdi_mesh_avx2;
+#endif
+#if FXDI_HAVE_NEON
+extern const fxdi_mesh_set fxdi_mesh_neon;
+#endif
+
 #endif /* FXD_CORE_REMAP_INTERNAL_H */

@@ -322,6 +322,227 @@ const fxdi_kernel_set fxdi_kernels_neon = {
     {{8, 4, 8, 8}, {8, 8, 8, 8}, {8, 8, 8, 8}},
 };
 
+
+/* ---- Mesh maps: the fused kernels ---------------------------------------------------
+ * remap_internal.h ("Mesh row kernels"): positions generated in registers
+ * from the row's column stage and sampled at once, no entries in memory.
+ * A group of four pixels x .. x + 3 (x a multiple of 4: one cell, 4 | S)
+ * has P = (b + a d) + k d, k = 0..3 (vmlaq_u32, modulo 2^32), then the
+ * arithmetic shift by h (vshlq_s32 by -h) and the clamp (vmaxq_s32,
+ * vminq_s32). The offsets y0 ss + x0 nch in vector code, the pairs
+ * fetched in scalar code as the dense kernels do, the arithmetic of
+ * blend8. Steps: 8 pixels (one, three, four channels), 4 (two).
+ */
+
+typedef struct mesh_neon {
+    int32x4_t h;        /* -h */
+    int32x4_t xmax, ymax;
+    uint32x4_t k;       /* 0 1 2 3 */
+} mesh_neon;
+
+/* Four positions of one axis, pixels x .. x + 3 of cell k at a. */
+FXDI_INLINE uint32x4_t mesh_pos4(const uint32_t *b, const uint32_t *dd, uint32_t k, uint32_t a,
+                                 const mesh_neon *g, int32x4_t maxv)
+{
+    const uint32x4_t p = vmlaq_u32(vdupq_n_u32(b[k] + a * dd[k]), g->k, vdupq_n_u32(dd[k]));
+    const int32x4_t q = vshlq_s32(vreinterpretq_s32_u32(p), g->h);
+    return vreinterpretq_u32_s32(vminq_s32(vmaxq_s32(q, vdupq_n_s32(0)), maxv));
+}
+
+/* Positions of the group of four pixels at x into X, Y. */
+FXDI_INLINE void mesh_group(const fxdi_mesh_cols *c, uint32_t x, const mesh_neon *g, uint32x4_t *X,
+                            uint32x4_t *Y)
+{
+    const uint32_t k = (x >> c->s) - c->i0, a = x & ((1u << c->s) - 1u);
+    *X = mesh_pos4(c->bx, c->dx, k, a, g, g->xmax);
+    *Y = mesh_pos4(c->by, c->dy, k, a, g, g->ymax);
+}
+
+/* Offsets y0 ss + x0 nch of four pixels. */
+FXDI_INLINE uint32x4_t mesh_offsets(uint32x4_t X, uint32x4_t Y, size_t ss, unsigned nch, const unsigned F)
+{
+    const int32x4_t sh = vdupq_n_s32(-(int)F);
+    return vmlaq_n_u32(vmulq_n_u32(vshlq_u32(X, sh), nch), vshlq_u32(Y, sh), (uint32_t)ss);
+}
+
+FXDI_INLINE void mesh_loop_neon(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                                size_t ss, uint8_t *d, const unsigned nch, const unsigned F)
+{
+    static const uint32_t k4[4] = {0, 1, 2, 3};
+    const uint32_t end = x + n, step = nch == 2u ? 4u : 8u;
+    const uint32x4_t fm = vdupq_n_u32((1u << F) - 1u);
+    mesh_neon g;
+    g.h = vdupq_n_s32(-(int)c->h);
+    g.xmax = vdupq_n_s32((int32_t)c->xmax);
+    g.ymax = vdupq_n_s32((int32_t)c->ymax);
+    g.k = vld1q_u32(k4);
+    for (; x < end; x += step, d += step * nch) {
+        uint32x4_t X0, Y0, X1, Y1;
+        uint32_t o[8];
+        unsigned i;
+        mesh_group(c, x, &g, &X0, &Y0);
+        vst1q_u32(o, mesh_offsets(X0, Y0, ss, nch, F));
+        if (nch == 2u) {
+            const uint16x4_t fx = vmovn_u32(vandq_u32(X0, fm)), fy = vmovn_u32(vandq_u32(Y0, fm));
+            const uint16x4x2_t fxz = vzip_u16(fx, fx), fyz = vzip_u16(fy, fy);
+            uint32_t t[4], b[4];
+            uint32x4_t tt, tb;
+            for (i = 0; i < 4u; i++) {
+                t[i] = ld32(src + o[i]);      /* U00 V00 U01 V01 */
+                b[i] = ld32(src + o[i] + ss); /* U10 V10 U11 V11 */
+            }
+            tt = vld1q_u32(t);
+            tb = vld1q_u32(b);
+            vst1_u8(d, blend8(vreinterpret_u8_u16(vmovn_u32(tt)), vreinterpret_u8_u16(vshrn_n_u32(tt, 16)),
+                              vreinterpret_u8_u16(vmovn_u32(tb)), vreinterpret_u8_u16(vshrn_n_u32(tb, 16)),
+                              vcombine_u16(fxz.val[0], fxz.val[1]), vcombine_u16(fyz.val[0], fyz.val[1]), F));
+            continue;
+        }
+        mesh_group(c, x + 4u, &g, &X1, &Y1);
+        vst1q_u32(o + 4, mesh_offsets(X1, Y1, ss, nch, F));
+        if (nch == 1u) {
+            uint16_t t[8], b[8];
+            uint16x8_t tt, tb;
+            for (i = 0; i < 8u; i++) {
+                t[i] = (uint16_t)ld16(src + o[i]);
+                b[i] = (uint16_t)ld16(src + o[i] + ss);
+            }
+            tt = vld1q_u16(t);
+            tb = vld1q_u16(b);
+            vst1_u8(d, blend8(vmovn_u16(tt), vshrn_n_u16(tt, 8), vmovn_u16(tb), vshrn_n_u16(tb, 8),
+                              vcombine_u16(vmovn_u32(vandq_u32(X0, fm)), vmovn_u32(vandq_u32(X1, fm))),
+                              vcombine_u16(vmovn_u32(vandq_u32(Y0, fm)), vmovn_u32(vandq_u32(Y1, fm))), F));
+        } else {
+            /* eight pixels of nch channels: 8 nch samples, nch vectors; the
+             * reads are the reference's p[c], p[c + nch], p[ss + c], p[ss + c + nch] */
+            uint8_t p00[32], p01[32], p10[32], p11[32];
+            uint16_t fx[32], fy[32];
+            uint32_t qx[8], qy[8];
+            unsigned ch, kk;
+            vst1q_u32(qx, vandq_u32(X0, fm));
+            vst1q_u32(qx + 4, vandq_u32(X1, fm));
+            vst1q_u32(qy, vandq_u32(Y0, fm));
+            vst1q_u32(qy + 4, vandq_u32(Y1, fm));
+            for (i = 0; i < 8u; i++) {
+                const uint8_t *s = src + o[i];
+                for (ch = 0; ch < nch; ch++) {
+                    kk = i * nch + ch;
+                    p00[kk] = s[ch];
+                    p01[kk] = s[ch + nch];
+                    p10[kk] = s[ss + ch];
+                    p11[kk] = s[ss + ch + nch];
+                    fx[kk] = (uint16_t)qx[i];
+                    fy[kk] = (uint16_t)qy[i];
+                }
+            }
+            for (kk = 0; kk < nch; kk++)
+                vst1_u8(d + 8u * kk, blend8(vld1_u8(p00 + 8u * kk), vld1_u8(p01 + 8u * kk), vld1_u8(p10 + 8u * kk),
+                                            vld1_u8(p11 + 8u * kk), vld1q_u16(fx + 8u * kk),
+                                            vld1q_u16(fy + 8u * kk), F));
+        }
+    }
+}
+
+#define MESH_NEON_KERNEL(name, nch)                                           \
+    static FXDI_MESH_KERNEL(name)                                             \
+    {                                                                         \
+        (void)sw;                                                             \
+        (void)sh;                                                             \
+        switch (c->F) {                                                       \
+        case 5: mesh_loop_neon(c, x, n, src, ss, d, nch, 5); break;           \
+        case 6: mesh_loop_neon(c, x, n, src, ss, d, nch, 6); break;           \
+        case 7: mesh_loop_neon(c, x, n, src, ss, d, nch, 7); break;           \
+        default: mesh_loop_neon(c, x, n, src, ss, d, nch, 8); break;          \
+        }                                                                     \
+    }
+
+MESH_NEON_KERNEL(mesh_c1_neon, 1u)
+MESH_NEON_KERNEL(mesh_c2_neon, 2u)
+MESH_NEON_KERNEL(mesh_c3_neon, 3u)
+MESH_NEON_KERNEL(mesh_c4_neon, 4u)
+#undef MESH_NEON_KERNEL
+
+const fxdi_mesh_set fxdi_mesh_neon = {
+    {mesh_c1_neon, mesh_c2_neon, mesh_c3_neon, mesh_c4_neon},
+    {8, 4, 8, 8},
+    NULL,
+};
+/* ---- end of the mesh kernels ------------------------------------------------------- */
+
 #else
 typedef int fxdi_remap_neon_empty; /* ISO C wants a declaration in every file */
 #endif
+
+/* ---- packed 4:2:2 ------------------------------------------------------------------
+ * The lane kernels of remap_422.h (YUYV, UYVY), as in remap_sse2.c: the
+ * lane read as a plane of 2 (luma) or 4 (chroma) interleaved channels from
+ * the plane's first byte, a chunk at a time through row_loop above (the
+ * planar kernels) into a buffer on the stack, then the lane's bytes
+ * (parity off) blended into the output row 16 bytes at a time (vbsl), the
+ * other lane's kept. Steps: 8 pixels, 8 columns (the 4-channel step).
+ */
+#if FXDI_HAVE_NEON
+
+#include "remap_422.h"
+
+#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
+
+/* d's bytes of parity off (0 even, 1 odd) from t, 16 at a time. */
+FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+{
+    const uint8x16_t m = vreinterpretq_u8_u16(vdupq_n_u16(off ? 0xFF00u : 0x00FFu));
+    size_t i;
+    for (i = 0; i < bytes; i += 16)
+        vst1q_u8(d + i, vbslq_u8(m, vld1q_u8(t + i), vld1q_u8(d + i)));
+}
+
+FXDI_INLINE void lane_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint8_t *d,
+                           const uint8_t *fill, const unsigned kind, const unsigned uv,
+                           const unsigned off, const unsigned bits)
+{
+    const unsigned nch = uv ? 4u : 2u, es = kind == 0u ? 4u : kind == 1u ? 6u : 12u;
+    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
+    uint32_t i, m;
+    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
+    if (uv)
+        f4[off + 2u] = fill[1];
+    for (i = 0; i < n; i += m) {
+        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
+        row_loop(e + (size_t)i * es, m, src, ss, tmp, f4, kind, nch, bits);
+        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
+    }
+}
+
+#define KERNEL_422(name, kind, uv, off, b5, b6, b7, b8)                                  \
+    FXDI_ROW_KERNEL(name)                                                                \
+    {                                                                                    \
+        (void)sw;                                                                        \
+        (void)sh;                                                                        \
+        switch (bits) {                                                                  \
+        case b5: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b5); break;            \
+        case b6: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b6); break;            \
+        case b7: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b7); break;            \
+        default: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b8); break;            \
+        }                                                                                \
+    }
+#define LANES_422(fmt, kind, b5, b6, b7, b8)                                             \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y0_neon, kind, 0u, 0u, b5, b6, b7, b8)           \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y1_neon, kind, 0u, 1u, b5, b6, b7, b8)           \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_neon, kind, 1u, 0u, b5, b6, b7, b8)          \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_neon, kind, 1u, 1u, b5, b6, b7, b8)
+
+LANES_422(coord_u16, 0u, 5, 6, 7, 8)
+LANES_422(coord_u24, 1u, 5, 6, 7, 8)
+LANES_422(weights, 2u, 10, 12, 14, 14)
+
+#define LANE_FNS_422(fmt, arch)                                                           \
+    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,            \
+     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
+
+const fxdi_kernel_set_422 fxdi_kernels_422_neon = {
+    "neon",
+    {LANE_FNS_422(coord_u16, neon), LANE_FNS_422(coord_u24, neon), LANE_FNS_422(weights, neon)},
+    {{8, 8, 8, 8}, {8, 8, 8, 8}, {8, 8, 8, 8}},
+};
+
+#endif /* FXDI_HAVE_NEON: packed 4:2:2 */

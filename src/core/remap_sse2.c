@@ -404,6 +404,242 @@ const fxdi_kernel_set fxdi_kernels_sse2 = {
     {{8, 4, 2, 2}, {8, 4, 2, 2}, {8, 4, 2, 2}},
 };
 
+
+/* ---- Mesh maps: the fused kernels ---------------------------------------------------
+ * remap_internal.h ("Mesh row kernels"): positions generated in registers
+ * from the row's column stage and sampled at once, no entries in memory.
+ * A group of four pixels x .. x + 3 (x a multiple of 4, so one cell, 4 | S)
+ * has P = b + a d + k d, k = 0..3: b + a d in scalar code (modulo 2^32),
+ * k d = (d & [0 -1 0 -1]) + (2d & [0 0 -1 -1]) (SSE2 has no 32-bit
+ * multiply), the arithmetic shift by h, the clamp to [0, max] by masks (no
+ * 32-bit min/max either). Then, as the dense kernels: the offsets y0 ss +
+ * x0 nch by madd, the fraction bits, the pairs fetched in scalar code, the
+ * arithmetic of blend8. Steps: 8 pixels (one channel), 4 (two, three,
+ * four).
+ */
+
+typedef struct mesh_sse2 {
+    __m128i m1, m2;   /* the lanes' k d masks */
+    __m128i xmax, ymax;
+    __m128i h;        /* shift count */
+    __m128i mul;      /* (ss << 16) | nch */
+} mesh_sse2;
+
+FXDI_INLINE __m128i mesh_clamp(__m128i p, __m128i maxv)
+{
+    const __m128i gt = _mm_cmpgt_epi32(p, maxv);
+    p = _mm_andnot_si128(_mm_srai_epi32(p, 31), p); /* max(p, 0) */
+    return _mm_or_si128(_mm_and_si128(gt, maxv), _mm_andnot_si128(gt, p));
+}
+
+/* Four positions of one axis, pixels x .. x + 3 of cell k at a. */
+FXDI_INLINE __m128i mesh_pos4(const uint32_t *b, const uint32_t *dd, uint32_t k, uint32_t a,
+                              const mesh_sse2 *g, __m128i maxv)
+{
+    const __m128i D = SET32(dd[k]);
+    const __m128i kd = _mm_add_epi32(_mm_and_si128(D, g->m1), _mm_and_si128(_mm_add_epi32(D, D), g->m2));
+    const __m128i p = _mm_add_epi32(SET32(b[k] + a * dd[k]), kd);
+    return mesh_clamp(_mm_sra_epi32(p, g->h), maxv);
+}
+
+/* The offsets and the fraction bits of four pixels. */
+FXDI_INLINE void mesh_decode4(__m128i X, __m128i Y, const mesh_sse2 *g, const unsigned F, uint32_t *o,
+                              __m128i *fx, __m128i *fy)
+{
+    const __m128i q = _mm_or_si128(_mm_srli_epi32(X, (int)F), _mm_slli_epi32(_mm_srli_epi32(Y, (int)F), 16));
+    _mm_storeu_si128((__m128i *)(void *)o, _mm_madd_epi16(q, g->mul));
+    *fx = _mm_and_si128(X, SET32((1u << F) - 1u));
+    *fy = _mm_and_si128(Y, SET32((1u << F) - 1u));
+}
+
+FXDI_INLINE void mesh_loop_sse2(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                                size_t ss, uint8_t *d, const unsigned nch, const unsigned F)
+{
+    const uint32_t m = (1u << c->s) - 1u, end = x + n;
+    const unsigned step = nch == 1u ? 8u : 4u;
+    mesh_sse2 g;
+    g.m1 = _mm_setr_epi32(0, -1, 0, -1);
+    g.m2 = _mm_setr_epi32(0, 0, -1, -1);
+    g.xmax = SET32(c->xmax);
+    g.ymax = SET32(c->ymax);
+    g.h = _mm_cvtsi32_si128((int)c->h);
+    g.mul = SET32(((uint32_t)ss << 16) | nch);
+    for (; x < end; x += step, d += step * nch) {
+        const uint32_t k = (x >> c->s) - c->i0, a = x & m;
+        uint32_t o[8];
+        __m128i fx, fy, tt, tb, r;
+        mesh_decode4(mesh_pos4(c->bx, c->dx, k, a, &g, g.xmax), mesh_pos4(c->by, c->dy, k, a, &g, g.ymax),
+                     &g, F, o, &fx, &fy);
+        if (nch == 1u) {
+            /* the second group: pixels x + 4 .. x + 7, the same cell */
+            const uint32_t k1 = ((x + 4u) >> c->s) - c->i0, a1 = (x + 4u) & m;
+            const uint8_t *s1 = src + ss;
+            __m128i fx1, fy1;
+            uint64_t t0, t1, b0, b1;
+            mesh_decode4(mesh_pos4(c->bx, c->dx, k1, a1, &g, g.xmax),
+                         mesh_pos4(c->by, c->dy, k1, a1, &g, g.ymax), &g, F, o + 4, &fx1, &fy1);
+            fx = _mm_packs_epi32(fx, fx1);
+            fy = _mm_packs_epi32(fy, fy1);
+            t0 = ld16(src + o[0]) | ld16(src + o[1]) << 16 | (uint64_t)ld16(src + o[2]) << 32 |
+                 (uint64_t)ld16(src + o[3]) << 48;
+            t1 = ld16(src + o[4]) | ld16(src + o[5]) << 16 | (uint64_t)ld16(src + o[6]) << 32 |
+                 (uint64_t)ld16(src + o[7]) << 48;
+            b0 = ld16(s1 + o[0]) | ld16(s1 + o[1]) << 16 | (uint64_t)ld16(s1 + o[2]) << 32 |
+                 (uint64_t)ld16(s1 + o[3]) << 48;
+            b1 = ld16(s1 + o[4]) | ld16(s1 + o[5]) << 16 | (uint64_t)ld16(s1 + o[6]) << 32 |
+                 (uint64_t)ld16(s1 + o[7]) << 48;
+            r = blend8(words8(t0, t1), words8(b0, b1), fx, fy, F);
+            _mm_storel_epi64((__m128i *)(void *)d, _mm_packus_epi16(r, r));
+        } else if (nch == 2u) {
+            const uint8_t *s1 = src + ss;
+            tt = words8(pair2(ld32(src + o[0])) | (uint64_t)pair2(ld32(src + o[1])) << 32,
+                        pair2(ld32(src + o[2])) | (uint64_t)pair2(ld32(src + o[3])) << 32);
+            tb = words8(pair2(ld32(s1 + o[0])) | (uint64_t)pair2(ld32(s1 + o[1])) << 32,
+                        pair2(ld32(s1 + o[2])) | (uint64_t)pair2(ld32(s1 + o[3])) << 32);
+            /* each pixel's weight for U and V */
+            r = blend8(tt, tb, _mm_or_si128(fx, _mm_slli_epi32(fx, 16)), _mm_or_si128(fy, _mm_slli_epi32(fy, 16)),
+                       F);
+            _mm_storel_epi64((__m128i *)(void *)d, _mm_packus_epi16(r, r));
+        } else {
+            /* two pixels (eight words R G B - / R G B A) at a time */
+            uint32_t f[8];
+            unsigned i;
+            _mm_storeu_si128((__m128i *)(void *)f, fx);
+            _mm_storeu_si128((__m128i *)(void *)(f + 4), fy);
+            for (i = 0; i < 4u; i += 2u) {
+                const uint64_t rep = 0x0001000100010001u;
+                const __m128i wx = words8(f[i] * rep, f[i + 1u] * rep);
+                const __m128i wy = words8(f[4u + i] * rep, f[5u + i] * rep);
+                if (nch == 4u) {
+                    tt = _mm_unpacklo_epi64(pair4(ld64(src + o[i])), pair4(ld64(src + o[i + 1u])));
+                    tb = _mm_unpacklo_epi64(pair4(ld64(src + o[i] + ss)), pair4(ld64(src + o[i + 1u] + ss)));
+                    r = blend8(tt, tb, wx, wy, F);
+                    r = _mm_packus_epi16(r, r);
+                    _mm_storel_epi64((__m128i *)(void *)(d + 4u * i), r);
+                } else {
+                    uint64_t v, o6;
+                    tt = _mm_unpacklo_epi64(pair3(ld64(src + o[i])), pair3(ld64(src + o[i + 1u])));
+                    tb = _mm_unpacklo_epi64(pair3(ld64(src + o[i] + ss - 2) >> 16),
+                                            pair3(ld64(src + o[i + 1u] + ss - 2) >> 16));
+                    r = blend8(tt, tb, wx, wy, F);
+                    r = _mm_packus_epi16(r, r);
+                    v = (uint64_t)_mm_cvtsi128_si64(r);
+                    o6 = (v & 0xFFFFFFu) | (v >> 32 & 0xFFFFFFu) << 24;
+                    memcpy(d + 3u * i, &o6, 6);
+                }
+            }
+        }
+    }
+}
+
+#define MESH_SSE2_KERNEL(name, nch)                                           \
+    static FXDI_MESH_KERNEL(name)                                             \
+    {                                                                         \
+        (void)sw;                                                             \
+        (void)sh;                                                             \
+        switch (c->F) {                                                       \
+        case 5: mesh_loop_sse2(c, x, n, src, ss, d, nch, 5); break;           \
+        case 6: mesh_loop_sse2(c, x, n, src, ss, d, nch, 6); break;           \
+        case 7: mesh_loop_sse2(c, x, n, src, ss, d, nch, 7); break;           \
+        default: mesh_loop_sse2(c, x, n, src, ss, d, nch, 8); break;          \
+        }                                                                     \
+    }
+
+MESH_SSE2_KERNEL(mesh_c1_sse2, 1u)
+MESH_SSE2_KERNEL(mesh_c2_sse2, 2u)
+MESH_SSE2_KERNEL(mesh_c3_sse2, 3u)
+MESH_SSE2_KERNEL(mesh_c4_sse2, 4u)
+#undef MESH_SSE2_KERNEL
+
+const fxdi_mesh_set fxdi_mesh_sse2 = {
+    {mesh_c1_sse2, mesh_c2_sse2, mesh_c3_sse2, mesh_c4_sse2},
+    {8, 4, 4, 4},
+    NULL,
+};
+/* ---- end of the mesh kernels ------------------------------------------------------- */
+
 #else
 typedef int fxdi_remap_sse2_empty; /* ISO C wants a declaration in every file */
 #endif
+
+/* ---- packed 4:2:2 ------------------------------------------------------------------
+ * The lane kernels of remap_422.h (YUYV, UYVY). A lane is read as a plane
+ * of interleaved channels, the luma lane as 2 (Y and the chroma byte
+ * beside it), the chroma lane as 4 (a macropixel), starting at the
+ * plane's first byte so every read stays inside the plane: row_loop above
+ * (the planar kernels, fast paths and all) remaps a chunk of it into a
+ * buffer on the stack, and the lane's bytes (every second one: parity off)
+ * are blended into the output row 16 bytes at a time, the other lane's
+ * bytes kept. The discarded channels cost arithmetic, not correctness: the
+ * lane's channels are exactly the planar kernel's, which are the scalar
+ * reference's. Steps: luma 8 pixels, chroma 4 columns (16 bytes).
+ */
+#if FXDI_HAVE_SSE2
+
+#include "remap_422.h"
+
+#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
+
+/* d's bytes of parity off (0 even, 1 odd) from t, 16 at a time. */
+FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+{
+    const __m128i m = SET16(off ? 0xFF00u : 0x00FFu);
+    size_t i;
+    for (i = 0; i < bytes; i += 16) {
+        const __m128i a = _mm_loadu_si128((const __m128i *)(const void *)(t + i));
+        const __m128i b = _mm_loadu_si128((const __m128i *)(const void *)(d + i));
+        _mm_storeu_si128((__m128i *)(void *)(d + i),
+                         _mm_or_si128(_mm_and_si128(a, m), _mm_andnot_si128(m, b)));
+    }
+}
+
+FXDI_INLINE void lane_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint8_t *d,
+                           const uint8_t *fill, const unsigned kind, const unsigned uv,
+                           const unsigned off, const unsigned F)
+{
+    const unsigned nch = uv ? 4u : 2u, es = kind == 0u ? 4u : kind == 1u ? 6u : 12u;
+    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
+    uint32_t i, m;
+    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
+    if (uv)
+        f4[off + 2u] = fill[1];
+    for (i = 0; i < n; i += m) {
+        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
+        row_loop(e + (size_t)i * es, m, src, ss, tmp, f4, kind, nch, F);
+        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
+    }
+}
+
+#define KERNEL_422(name, kind, uv, off, b5, b6, b7, b8)                                 \
+    FXDI_ROW_KERNEL(name)                                                               \
+    {                                                                                   \
+        (void)sw;                                                                       \
+        (void)sh;                                                                       \
+        switch (bits) {                                                                 \
+        case b5: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b5); break;           \
+        case b6: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b6); break;           \
+        case b7: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b7); break;           \
+        default: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b8); break;           \
+        }                                                                               \
+    }
+#define LANES_422(fmt, kind, b5, b6, b7, b8)                                            \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y0_sse2, kind, 0u, 0u, b5, b6, b7, b8)          \
+    KERNEL_422(fxdi_remap_row422_##fmt##_y1_sse2, kind, 0u, 1u, b5, b6, b7, b8)          \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_sse2, kind, 1u, 0u, b5, b6, b7, b8)         \
+    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_sse2, kind, 1u, 1u, b5, b6, b7, b8)
+
+LANES_422(coord_u16, 0u, 5, 6, 7, 8)
+LANES_422(coord_u24, 1u, 5, 6, 7, 8)
+LANES_422(weights, 2u, 10, 12, 14, 14)
+
+#define LANE_FNS_422(fmt, arch)                                                          \
+    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,           \
+     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
+
+const fxdi_kernel_set_422 fxdi_kernels_422_sse2 = {
+    "sse2",
+    {LANE_FNS_422(coord_u16, sse2), LANE_FNS_422(coord_u24, sse2), LANE_FNS_422(weights, sse2)},
+    {{8, 8, 4, 4}, {8, 8, 4, 4}, {8, 8, 4, 4}},
+};
+
+#endif /* FXDI_HAVE_SSE2: packed 4:2:2 */

@@ -39,6 +39,10 @@ const char *fxd_status_str(int status)
     case FXD_E_MAP_SPAN_ORDER: return "map spans of a row unsorted or overlapping";
     case FXD_E_MAP_SPAN_INDEX: return "map span list offsets inconsistent";
     case FXD_E_MAP_MESH_SPANS: return "map mesh and spans sections do not pair up";
+    case FXD_E_MAP_TILES_PARAM: return "map tile plan parameters invalid";
+    case FXD_E_MAP_TILES_RECT: return "map tile source rectangle outside the source";
+    case FXD_E_MAP_TILES_COVER: return "map tile reads outside its source rectangle";
+    case FXD_E_MAP_CHROMA_PLANE: return "map chroma plane layout (4:2:0 or 4:2:2) differs from its siting";
     case FXD_E_NOMEM: return "out of memory";
     case FXD_E_IO: return "I/O error";
     case FXD_E_PARSE: return "malformed input";

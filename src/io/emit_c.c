@@ -140,6 +140,7 @@ static const char *siting_name(unsigned s)
     case FXD_SITING_CENTER: return "centre (C420jpeg)";
     case FXD_SITING_LEFT: return "left (C420mpeg2)";
     case FXD_SITING_TOPLEFT: return "top-left (C420paldv)";
+    case FXD_SITING_422: return "4:2:2, co-sited left (packed YUYV/UYVY)";
     default: return "none";
     }
 }

@@ -239,6 +239,19 @@ int fxd_atomic_open(fxd_atomic_file *af, const char *path)
             errno = EISDIR;
             return FXD_E_IO;
         }
+        /* A device, FIFO or socket cannot be replaced by a renamed file
+         * (that would put a regular file in place of /dev/full, say): it
+         * is written directly, as stdout is, and not atomically. */
+        if (!S_ISREG(st.st_mode)) {
+            af->fp = fopen(path, "wb");
+            if (af->fp == NULL) {
+                e = errno;
+                atomic_release(af);
+                errno = e;
+                return FXD_E_IO;
+            }
+            return FXD_OK;
+        }
         keep_mode = st.st_mode & 0777;
         have_mode = 1;
     }
@@ -331,9 +344,13 @@ int fxd_atomic_commit(fxd_atomic_file *af)
     if (af == NULL || af->fp == NULL)
         return FXD_E_ARG;
     fp = af->fp;
-    if (af->tmp_path == NULL) {   /* stdout: flush only */
+    if (af->tmp_path == NULL) {   /* stdout: flush only; a device: flush and close */
         int bad = fflush(fp) != 0 || ferror(fp);
         e = errno;
+        if (fp != stdout && fclose(fp) != 0 && !bad) {
+            bad = 1;
+            e = errno;
+        }
         atomic_release(af);
         errno = e;
         return bad ? FXD_E_IO : FXD_OK;
@@ -369,8 +386,10 @@ void fxd_atomic_abort(fxd_atomic_file *af)
         if (af->fp != NULL)
             fclose(af->fp);
         unlink(af->tmp_path);
-    } else if (af->fp != NULL) {
+    } else if (af->fp == stdout) {
         (void)fflush(af->fp);   /* stdout stays open */
+    } else if (af->fp != NULL) {
+        fclose(af->fp);         /* a device written directly */
     }
     atomic_release(af);
     errno = e;

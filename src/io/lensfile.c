@@ -217,7 +217,8 @@ static int take(lf_state *st, int key, const char *v, size_t n, unsigned line, f
             id = fxd_distortion_from_name(name);
             if (id < 0) {
                 fxdi_text_err(err, FXD_E_PARSE, line,
-                              "distortion: unknown '%s' (none, kannala-brandt, opencv, li-li)", echo);
+                              "distortion: unknown '%s' (none, kannala-brandt, opencv, li-li, li-li-tangent)",
+                              echo);
                 return 0;
             }
             st->dist = id;
@@ -298,6 +299,7 @@ static const char *coeff_names(int model)
     case FXD_DIST_KANNALA_BRANDT: return "k1 k2 k3 k4";
     case FXD_DIST_OPENCV: return "k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]]";
     case FXD_DIST_LI_LI: return "k1 k2 k3 p1 p2";
+    case FXD_DIST_LI_LI_TANGENT: return "k1 k2 k3 p1 p2 [x0 z0 [ax az as]]";
     default: return "";
     }
 }
@@ -308,6 +310,7 @@ static const char *coeff_counts(int model)
     case FXD_DIST_KANNALA_BRANDT: return "4";
     case FXD_DIST_OPENCV: return "4, 5, 8, 12 or 14";
     case FXD_DIST_LI_LI: return "5";
+    case FXD_DIST_LI_LI_TANGENT: return "5, 7 or 10";
     default: return "0";
     }
 }
@@ -372,6 +375,11 @@ static int finish(lf_state *st, unsigned last_line, fxd_lens *lens, fxd_text_err
                           coeff_names(st->dist));
             return 0;
         }
+        if (st->dist == FXD_DIST_LI_LI_TANGENT && st->nc == 10 && !(st->c[7] > 0 && st->c[8] > 0)) {
+            fxdi_text_err(err, FXD_E_PARSE, st->line[K_COEFFICIENTS],
+                          "li-li-tangent: ax and az (coefficients 8 and 9) must be above 0");
+            return 0;
+        }
         if (fxd_distortion_init(&d, (fxd_distortion_model)st->dist, st->c, st->nc) != FXD_OK) {
             fxdi_text_err(err, FXD_E_PARSE, st->line[K_COEFFICIENTS],
                           "%s takes %s coefficients (%s), not %u",
@@ -381,7 +389,10 @@ static int finish(lf_state *st, unsigned last_line, fxd_lens *lens, fxd_text_err
         }
         st_ = fxd_lens_set_distortion(&l, &d, &fold);
         if (st_ != FXD_OK) {
-            if (fold >= 0)
+            if (st->dist == FXD_DIST_LI_LI_TANGENT && st->fov >= M_PI)
+                fxdi_text_err(err, FXD_E_MODEL, st->line[K_FOV],
+                              "li-li-tangent needs a fov below 180 deg (its tangent plane ends at 90 deg)");
+            else if (fold >= 0)
                 fxdi_text_err(err, FXD_E_MODEL, st->line[K_COEFFICIENTS],
                               "the distortion folds back at theta = %.4g deg, inside the field (fov/2 = %.4g deg): make fov at most %.4g deg",
                               fold * 180 / M_PI, st->fov * 90 / M_PI, 2 * fold * 180 / M_PI * 0.999);

@@ -72,6 +72,14 @@ static int png_decode_run(png_structp png, png_infop info, png_dec *d)
     png_set_crc_action(png, PNG_CRC_ERROR_QUIT, PNG_CRC_ERROR_QUIT);
     png_read_info(png, info);
     png_get_IHDR(png, info, &w, &h, &depth, &ctype, NULL, NULL, NULL);
+    /* Refuse, before allocating the image, a file too short to hold it:
+     * deflate expands at most 1032:1 (a 258-byte match per 2 bits, after
+     * one literal), so the w x h samples at depth bits, channels each,
+     * need more than raw / 1032 - 1 bytes of the file. A 100-byte file
+     * declaring 64544 x 17944 pixels would otherwise allocate 4.6 GB. */
+    if (((uint64_t)w * h * (unsigned)depth * png_get_channels(png, info) + 7u) / 8u / 1032u >
+        (uint64_t)d->len)
+        return FXD_E_TRUNCATED;
 
     if (ctype == PNG_COLOR_TYPE_PALETTE)
         png_set_palette_to_rgb(png);

@@ -1,5 +1,5 @@
 /*
- * src/io/v4l2.c - V4L2 capture through libv4l2 (see fxdewarp/v4l2.h).
+ * src/io/v4l2.c - V4L2 capture and output through libv4l2 (see fxdewarp/v4l2.h).
  * Device I/O only: formats, buffers, frames. No geometry.
  */
 #include <errno.h>
@@ -104,6 +104,8 @@ static fxd_pixfmt pixfmt_of(uint32_t fourcc)
     case V4L2_PIX_FMT_NV12: return FXD_PIX_NV12;
     case V4L2_PIX_FMT_GREY: return FXD_PIX_GRAY8;
     case V4L2_PIX_FMT_YUV420: return FXD_PIX_I420;
+    case V4L2_PIX_FMT_YUYV: return FXD_PIX_YUYV;
+    case V4L2_PIX_FMT_UYVY: return FXD_PIX_UYVY;
     default: return FXD_PIX_NONE;
     }
 }
@@ -127,6 +129,17 @@ int fxd_v4l2_set_format(fxd_v4l2_cam *c, fxd_pixfmt want, uint32_t w, uint32_t h
         fourcc = has_native(c->fd, V4L2_PIX_FMT_NV12) ? V4L2_PIX_FMT_NV12 : V4L2_PIX_FMT_YUV420;
     } else if (want == FXD_PIX_I420) {
         fourcc = V4L2_PIX_FMT_YUV420;
+    } else if (want == FXD_PIX_YUYV || want == FXD_PIX_UYVY) {
+        /* Packed 4:2:2 only as the device's own: libv4l2 converts to 4:2:0
+         * and RGB, never to 4:2:2. */
+        uint32_t first = want == FXD_PIX_YUYV ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_UYVY;
+        uint32_t other = want == FXD_PIX_YUYV ? V4L2_PIX_FMT_UYVY : V4L2_PIX_FMT_YUYV;
+        if (has_native(c->fd, first))
+            fourcc = first;
+        else if (has_native(c->fd, other))
+            fourcc = other;
+        else
+            return FXD_E_FORMAT;
     } else {
         return FXD_E_FORMAT;
     }
@@ -173,11 +186,11 @@ int fxd_v4l2_set_format(fxd_v4l2_cam *c, fxd_pixfmt want, uint32_t w, uint32_t h
     }
     if (c->width != w || c->height != h)
         return FXD_E_SIZE;
-    min_bpl = c->width;
+    min_bpl = fxd_pixfmt_is_422(c->fmt) ? 4u * (((size_t)c->width + 1u) / 2u) : c->width;
     if (c->bytesperline < min_bpl)
         return FXD_E_FORMAT;
     min_size = c->bytesperline * c->height;
-    if (c->fmt != FXD_PIX_GRAY8)
+    if (c->fmt != FXD_PIX_GRAY8 && !fxd_pixfmt_is_422(c->fmt))
         min_size += 2u * ((c->bytesperline + 1u) / 2u) * ((c->height + 1u) / 2u);
     if (c->sizeimage < min_size)
         c->sizeimage = min_size;
@@ -328,12 +341,18 @@ int fxd_v4l2_frame_image(const fxd_v4l2_cam *c, const fxd_v4l2_frame *f, int gra
         need += cbpl * ch;
     else if (!gray && c->fmt == FXD_PIX_I420)
         need += 2u * cbpl * ch;
+    if (fxd_pixfmt_is_422(c->fmt) && gray)
+        return FXD_E_FORMAT;  /* packed: no Y plane to take alone */
     if (f->bytesused < need)
         return FXD_E_SIZE;
     img->width = c->width;
     img->height = c->height;
     img->data[0] = f->data;
     img->stride[0] = bpl;
+    if (fxd_pixfmt_is_422(c->fmt)) {
+        img->fmt = c->fmt;
+        return FXD_OK;
+    }
     if (gray || c->fmt == FXD_PIX_GRAY8) {
         img->fmt = FXD_PIX_GRAY8;
         return FXD_OK;
@@ -377,4 +396,289 @@ void fxd_v4l2_close(fxd_v4l2_cam *c)
     (void)fxd_v4l2_stop(c);
     v4l2_close(c->fd);
     c->fd = -1;
+}
+
+/* ---- Output devices ------------------------------------------------------- */
+
+int fxd_v4l2_out_open(fxd_v4l2_out *o, const char *path)
+{
+    struct v4l2_capability cap;
+    uint32_t caps;
+    int e;
+
+    if (o == NULL || path == NULL)
+        return FXD_E_ARG;
+    memset(o, 0, sizeof *o);
+    o->fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (o->fd < 0) {
+        o->fd = -1;
+        return FXD_E_IO;
+    }
+    memset(&cap, 0, sizeof cap);
+    if (xioctl(o->fd, VIDIOC_QUERYCAP, &cap) != 0) {
+        e = errno;
+        v4l2_close(o->fd);
+        o->fd = -1;
+        errno = e;
+        return FXD_E_IO;
+    }
+    copy_str(o->driver, sizeof o->driver, cap.driver, sizeof cap.driver);
+    copy_str(o->card, sizeof o->card, cap.card, sizeof cap.card);
+    caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+    if (!(caps & V4L2_CAP_VIDEO_OUTPUT) || !(caps & V4L2_CAP_STREAMING)) {
+        v4l2_close(o->fd);
+        o->fd = -1;
+        return FXD_E_UNSUPPORTED;
+    }
+    return FXD_OK;
+}
+
+/* Bytes of a frame of fmt at h rows of bpl bytes (chroma rows of bpl for
+ * NV12, of ceil(bpl / 2) for I420: the V4L2 single-plane layouts; packed
+ * 4:2:2 and GREY: one plane). */
+static size_t out_frame_size(fxd_pixfmt fmt, size_t bpl, uint32_t h)
+{
+    size_t ch = ((size_t)h + 1u) / 2u;
+    switch (fmt) {
+    case FXD_PIX_GRAY8:
+    case FXD_PIX_YUYV:
+    case FXD_PIX_UYVY: return bpl * h;
+    case FXD_PIX_NV12: return bpl * h + bpl * ch;
+    default: return bpl * h + 2u * ((bpl + 1u) / 2u) * ch;
+    }
+}
+
+int fxd_v4l2_out_set_format(fxd_v4l2_out *o, fxd_pixfmt fmt, uint32_t w, uint32_t h,
+                            uint32_t fps_num, uint32_t fps_den)
+{
+    struct v4l2_format f;
+    uint32_t fourcc;
+    size_t min_bpl;
+
+    if (o == NULL || o->fd < 0 || o->nbufs > 0 || w == 0 || h == 0)
+        return FXD_E_ARG;
+    switch (fmt) {
+    case FXD_PIX_NV12: fourcc = V4L2_PIX_FMT_NV12; break;
+    case FXD_PIX_I420: fourcc = V4L2_PIX_FMT_YUV420; break;
+    case FXD_PIX_GRAY8: fourcc = V4L2_PIX_FMT_GREY; break;
+    case FXD_PIX_YUYV: fourcc = V4L2_PIX_FMT_YUYV; break;
+    case FXD_PIX_UYVY: fourcc = V4L2_PIX_FMT_UYVY; break;
+    default: return FXD_E_FORMAT;
+    }
+    min_bpl = fxd_pixfmt_is_422(fmt) ? 4u * (((size_t)w + 1u) / 2u) : w;
+    memset(&f, 0, sizeof f);
+    f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    f.fmt.pix.width = w;
+    f.fmt.pix.height = h;
+    f.fmt.pix.pixelformat = fourcc;
+    f.fmt.pix.field = V4L2_FIELD_NONE;
+    f.fmt.pix.bytesperline = (uint32_t)min_bpl;
+    f.fmt.pix.sizeimage = (uint32_t)out_frame_size(fmt, min_bpl, h);
+    f.fmt.pix.colorspace = V4L2_COLORSPACE_SMPTE170M;
+    if (xioctl(o->fd, VIDIOC_S_FMT, &f) != 0)
+        return FXD_E_IO;
+    o->width = f.fmt.pix.width;
+    o->height = f.fmt.pix.height;
+    o->fourcc = f.fmt.pix.pixelformat;
+    if (o->fourcc != fourcc)
+        return FXD_E_FORMAT;
+    o->fmt = fmt;
+    if (o->width != w || o->height != h)
+        return FXD_E_SIZE;
+    o->bytesperline = f.fmt.pix.bytesperline ? f.fmt.pix.bytesperline : min_bpl;
+    if (o->bytesperline < min_bpl || (fmt == FXD_PIX_I420 && o->bytesperline % 2u != 0))
+        return FXD_E_FORMAT;
+    o->sizeimage = out_frame_size(fmt, o->bytesperline, h);
+    if (f.fmt.pix.sizeimage != 0 && f.fmt.pix.sizeimage < o->sizeimage)
+        return FXD_E_FORMAT;
+    if (fps_num != 0 && fps_den != 0) {
+        struct v4l2_streamparm sp;
+        memset(&sp, 0, sizeof sp);
+        sp.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        sp.parm.output.timeperframe.numerator = fps_den;
+        sp.parm.output.timeperframe.denominator = fps_num;
+        (void)xioctl(o->fd, VIDIOC_S_PARM, &sp); /* optional for a driver */
+    }
+    return FXD_OK;
+}
+
+static void out_release(fxd_v4l2_out *o)
+{
+    struct v4l2_requestbuffers rb;
+    unsigned i;
+    for (i = 0; i < o->nbufs; i++) {
+        if (o->buf[i] != NULL && o->buf[i] != MAP_FAILED)
+            v4l2_munmap(o->buf[i], o->buf_len[i]);
+        o->buf[i] = NULL;
+        o->buf_len[i] = 0;
+        o->queued[i] = 0;
+    }
+    o->nbufs = 0;
+    memset(&rb, 0, sizeof rb);
+    rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    rb.memory = V4L2_MEMORY_MMAP;
+    (void)xioctl(o->fd, VIDIOC_REQBUFS, &rb);
+}
+
+int fxd_v4l2_out_start(fxd_v4l2_out *o, unsigned nbufs)
+{
+    struct v4l2_requestbuffers rb;
+    unsigned i;
+    int e;
+
+    if (o == NULL || o->fd < 0 || o->nbufs > 0 || o->sizeimage == 0 || nbufs < 2 ||
+        nbufs > FXD_V4L2_MAX_BUFFERS)
+        return FXD_E_ARG;
+    memset(&rb, 0, sizeof rb);
+    rb.count = nbufs;
+    rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    rb.memory = V4L2_MEMORY_MMAP;
+    if (xioctl(o->fd, VIDIOC_REQBUFS, &rb) != 0)
+        return FXD_E_IO;
+    if (rb.count < 2 || rb.count > FXD_V4L2_MAX_BUFFERS) {
+        o->nbufs = 0;
+        out_release(o);
+        errno = ENOMEM;
+        return FXD_E_IO;
+    }
+    o->nbufs = rb.count;
+    for (i = 0; i < o->nbufs; i++) {
+        struct v4l2_buffer b;
+        memset(&b, 0, sizeof b);
+        b.index = i;
+        b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        b.memory = V4L2_MEMORY_MMAP;
+        if (xioctl(o->fd, VIDIOC_QUERYBUF, &b) != 0)
+            goto fail;
+        if (b.length < o->sizeimage) {
+            errno = EINVAL;
+            goto fail;
+        }
+        o->buf_len[i] = b.length;
+        o->buf[i] = v4l2_mmap(NULL, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, o->fd,
+                              (int64_t)b.m.offset);
+        if (o->buf[i] == MAP_FAILED) {
+            o->buf[i] = NULL;
+            goto fail;
+        }
+        o->queued[i] = 0;
+    }
+    return FXD_OK;
+fail:
+    e = errno;
+    out_release(o);
+    errno = e;
+    return FXD_E_IO;
+}
+
+static void out_image(const fxd_v4l2_out *o, unsigned i, fxd_image *img)
+{
+    uint8_t *d = o->buf[i];
+    size_t bpl = o->bytesperline, cbpl = (bpl + 1u) / 2u, ch = ((size_t)o->height + 1u) / 2u;
+    memset(img, 0, sizeof *img);
+    img->fmt = o->fmt;
+    img->width = o->width;
+    img->height = o->height;
+    img->data[0] = d;
+    img->stride[0] = bpl;
+    if (o->fmt == FXD_PIX_NV12) {
+        img->data[1] = d + bpl * o->height;
+        img->stride[1] = bpl;
+    } else if (o->fmt == FXD_PIX_I420) {
+        img->data[1] = d + bpl * o->height;
+        img->stride[1] = cbpl;
+        img->data[2] = img->data[1] + cbpl * ch;
+        img->stride[2] = cbpl;
+    }
+}
+
+int fxd_v4l2_out_acquire(fxd_v4l2_out *o, unsigned *index, fxd_image *img)
+{
+    struct v4l2_buffer b;
+    unsigned i;
+    if (o == NULL || index == NULL || img == NULL || o->nbufs == 0)
+        return FXD_E_ARG;
+    for (i = 0; i < o->nbufs; i++) {
+        if (!o->queued[i]) {
+            *index = i;
+            out_image(o, i, img);
+            return FXD_OK;
+        }
+    }
+    memset(&b, 0, sizeof b);
+    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    b.memory = V4L2_MEMORY_MMAP;
+    if (xioctl(o->fd, VIDIOC_DQBUF, &b) != 0)
+        return FXD_E_IO;
+    if (b.index >= o->nbufs) {
+        errno = EIO;
+        return FXD_E_IO;
+    }
+    o->queued[b.index] = 0;
+    *index = b.index;
+    out_image(o, b.index, img);
+    return FXD_OK;
+}
+
+int fxd_v4l2_out_queue(fxd_v4l2_out *o, unsigned index, uint32_t sequence,
+                       int64_t timestamp_ns)
+{
+    struct v4l2_buffer b;
+    enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    if (o == NULL || index >= o->nbufs || o->queued[index])
+        return FXD_E_ARG;
+    memset(&b, 0, sizeof b);
+    b.index = index;
+    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    b.memory = V4L2_MEMORY_MMAP;
+    b.bytesused = (uint32_t)o->sizeimage;
+    b.field = V4L2_FIELD_NONE;
+    b.sequence = sequence;
+    b.flags = V4L2_BUF_FLAG_TIMESTAMP_COPY;
+    if (timestamp_ns < 0)
+        timestamp_ns = 0;
+    b.timestamp.tv_sec = (time_t)(timestamp_ns / 1000000000);
+    b.timestamp.tv_usec = (suseconds_t)((timestamp_ns % 1000000000) / 1000);
+    if (xioctl(o->fd, VIDIOC_QBUF, &b) != 0)
+        return FXD_E_IO;
+    o->queued[index] = 1;
+    o->frames++;
+    if (!o->streaming) {
+        if (xioctl(o->fd, VIDIOC_STREAMON, &type) != 0)
+            return FXD_E_IO;
+        o->streaming = 1;
+    }
+    return FXD_OK;
+}
+
+int fxd_v4l2_out_wait(const fxd_v4l2_out *o, int timeout_ms)
+{
+    struct pollfd p;
+    int r;
+    if (o == NULL || o->fd < 0) {
+        errno = EBADF;
+        return -1;
+    }
+    p.fd = o->fd;
+    p.events = POLLOUT;
+    p.revents = 0;
+    r = poll(&p, 1, timeout_ms);
+    if (r < 0)
+        return -1;
+    return r > 0 ? 1 : 0;
+}
+
+void fxd_v4l2_out_close(fxd_v4l2_out *o)
+{
+    enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    if (o == NULL || o->fd < 0)
+        return;
+    if (o->streaming) {
+        (void)xioctl(o->fd, VIDIOC_STREAMOFF, &type);
+        o->streaming = 0;
+    }
+    if (o->nbufs > 0)
+        out_release(o);
+    v4l2_close(o->fd);
+    o->fd = -1;
 }

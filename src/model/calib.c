@@ -1292,6 +1292,33 @@ int fxd_calib_to_lens(const fxd_calib_coeffs *c, const fxd_calib_lens_opts *opts
         free(smp);
         return fail(err, FXD_E_MODEL, -1, "the field has no samples");
     }
+    if (c->method != FXD_CALIB_FDDLT_PHOTO) {
+        /* FDLT and FDDLT: the li-li-tangent lens is the calibration itself
+         * (docs/lens.md): distorted point = photo point / f, its tangent
+         * point (eq. 1) corrected about (x0, z0), then K^-1; no fit */
+        double tc[10];
+        unsigned n;
+        tc[0] = dn[0];
+        tc[1] = dn[1];
+        tc[2] = dn[2];
+        tc[3] = dn[3];
+        tc[4] = dn[4];
+        tc[5] = x0n;
+        tc[6] = z0n;
+        tc[7] = Kn[0];
+        tc[8] = Kn[3];
+        tc[9] = Kn[1];
+        n = tc[7] != 1 || tc[8] != 1 || tc[9] != 0 ? 10 : tc[5] != 0 || tc[6] != 0 ? 7 : 5;
+        st = fxd_lens_init(&L, FXD_PROJ_ORTHOGRAPHIC, opts->width, opts->height, opts->cx,
+                           opts->cy, fpx, opts->fov);
+        if (st == FXD_OK)
+            st = fxd_distortion_init(&d, FXD_DIST_LI_LI_TANGENT, tc, n);
+        if (st != FXD_OK) {
+            free(smp);
+            return fail(err, FXD_E_MODEL, -1, "the lens is out of range (%s)", fxd_status_str(st));
+        }
+        goto check;
+    }
     /* Gauss-Newton on the centre offset e (/ f), k1 k2 k3 p1 p2, the aspect
      * b (fy = f (1 + b)), the skew a and a small turn (tx about x, ty about
      * y) of the lens frame against K's camera frame, which absorb a K that
@@ -1372,15 +1399,17 @@ int fxd_calib_to_lens(const fxd_calib_coeffs *c, const fxd_calib_lens_opts *opts
         return fail(err, FXD_E_MODEL, -1, "the lens is out of range (%s)", fxd_status_str(st));
     }
     fxd_distortion_init(&d, FXD_DIST_LI_LI, par + 2, 5);
+check:
     st = fxd_lens_set_distortion(&L, &d, &fold);
     if (st != FXD_OK) {
         free(smp);
         if (fold >= 0)
             return fail(err, FXD_E_MODEL, -1,
-                        "the fitted li-li correction folds back at theta = %.4g deg, inside the "
-                        "field (fov/2 = %.4g deg): use a smaller field", fold * 180 / M_PI,
-                        half * 180 / M_PI);
-        return fail(err, FXD_E_MODEL, -1, "the fitted li-li coefficients are invalid");
+                        "the %s correction folds back at theta = %.4g deg, inside the "
+                        "field (fov/2 = %.4g deg): use a smaller field",
+                        fxd_distortion_name(d.model), fold * 180 / M_PI, half * 180 / M_PI);
+        return fail(err, FXD_E_MODEL, -1, "the %s coefficients are invalid",
+                    fxd_distortion_name(d.model));
     }
     /* how far the lens is from the calibration, in pixels, over the rays
      * that the turn leaves inside the lens's field */

@@ -7,6 +7,10 @@
  *   OpenCV pinhole distortion     Brown-Conrady + rational + thin prism + tilt,
  *                                 on the ideal point P(t) (ca, sa)
  *   Li & Li eq. 19 (a correction) ideal = d + delta(d), p1 on r^2 + 2x^2
+ *   Li & Li on the tangent plane  the FDDLT of their eq. 17-20: the same
+ *                                 correction of the distorted point's tangent
+ *                                 point tan(P^-1(|d|)) about (x0, z0), then
+ *                                 A^-1 (the principal distances and skew)
  *
  * With P = equidistant the first is cv::fisheye's model, with P =
  * rectilinear the second is cv::projectPoints' / initUndistortRectifyMap's.
@@ -33,10 +37,11 @@
 
 /* OpenCV coefficient slots (cv::distCoeffs order). */
 enum { CV_K1, CV_K2, CV_P1, CV_P2, CV_K3, CV_K4, CV_K5, CV_K6, CV_S1, CV_S2, CV_S3, CV_S4, CV_TX, CV_TY };
-/* Li-Li slots. */
-enum { LI_K1, LI_K2, LI_K3, LI_P1, LI_P2 };
+/* Li-Li slots (the tangent model adds x0 z0 ax az as). */
+enum { LI_K1, LI_K2, LI_K3, LI_P1, LI_P2, LT_X0, LT_Z0, LT_AX, LT_AZ, LT_AS };
 
-static const char *const dist_names[] = { "none", "kannala-brandt", "opencv", "li-li" };
+static const char *const dist_names[] = { "none", "kannala-brandt", "opencv", "li-li",
+                                          "li-li-tangent" };
 #define DIST_COUNT (sizeof dist_names / sizeof dist_names[0])
 
 const char *fxd_distortion_name(fxd_distortion_model m)
@@ -62,6 +67,7 @@ static int count_ok(fxd_distortion_model m, unsigned n)
     case FXD_DIST_KANNALA_BRANDT: return n == 4;
     case FXD_DIST_OPENCV: return n == 4 || n == 5 || n == 8 || n == 12 || n == 14;
     case FXD_DIST_LI_LI: return n == 5;
+    case FXD_DIST_LI_LI_TANGENT: return n == 5 || n == 7 || n == 10;
     default: return 0;
     }
 }
@@ -75,6 +81,8 @@ static int dist_valid(const fxd_distortion *d)
     for (i = 0; i < FXD_DIST_MAX_COEFFS; i++)
         if (!isfinite(d->c[i]) || (i >= d->n && d->c[i] != 0))
             return 0;
+    if (d->model == FXD_DIST_LI_LI_TANGENT && d->n == 10 && !(d->c[LT_AX] > 0 && d->c[LT_AZ] > 0))
+        return 0;
     return 1;
 }
 
@@ -88,6 +96,8 @@ int fxd_distortion_init(fxd_distortion *d, fxd_distortion_model m, const double 
     for (i = 0; i < n; i++)
         if (!isfinite(c[i]))
             return FXD_E_MODEL;
+    if (m == FXD_DIST_LI_LI_TANGENT && n == 10 && !(c[LT_AX] > 0 && c[LT_AZ] > 0))
+        return FXD_E_MODEL;
     memset(d, 0, sizeof *d);
     d->model = m;
     d->n = n;
@@ -448,6 +458,101 @@ static int li_reach(const double *c, double target, double *R, double *fold)
     return 0;
 }
 
+/* ---- Li-Li: undoing the correction ------------------------------------------- */
+
+/* (a, b) with (a, b) + delta(a, b) = (r ca, r sa): the radial root first
+ * (the bracket grows from r until rho reaches r), then the full correction
+ * from there. 0 when it cannot be inverted. */
+static int li_uncorrect(const double *c, double r, double ca, double sa, double *pa, double *pb)
+{
+    double x = r * ca, y = r * sa, a, b, rd = 0, hi = r, dr = 1;
+    int i;
+    if (r > 0) {
+        for (i = 0; i < 200; i++) {
+            double g = li_rho(c, hi, &dr);
+            if (!isfinite(g) || !(dr > 0))
+                return 0;
+            if (g >= r)
+                break;
+            hi *= 1.25;
+        }
+        if (i == 200)
+            return 0;
+        rd = solve_radial(li_rho, c, r, 0, hi, r);
+    }
+    a = rd * ca;
+    b = rd * sa;
+    if ((c[LI_P1] != 0 || c[LI_P2] != 0) &&
+        !solve_plane(li_plane, c, x, y, 2 * hi + 1e-3, &a, &b))
+        return 0;
+    *pa = a;
+    *pb = b;
+    return 1;
+}
+
+/* ---- Li-Li on the tangent plane ------------------------------------------------ */
+
+#define LT_HALF_PI 1.5707963267948966
+
+/* The tangent model's principal point and A = [ax as; 0 az] (identity and
+ * (0, 0) when the coefficients stop before them). */
+typedef struct lt_par {
+    double x0, z0, ax, az, as;
+} lt_par;
+
+static void lt_par_of(const fxd_distortion *d, lt_par *q)
+{
+    q->x0 = d->c[LT_X0];
+    q->z0 = d->c[LT_Z0];
+    q->ax = d->n >= 10 ? d->c[LT_AX] : 1.0;
+    q->az = d->n >= 10 ? d->c[LT_AZ] : 1.0;
+    q->as = d->c[LT_AS];
+}
+
+/* Largest singular value of A: |A tau| <= smax |tau|. */
+static double lt_smax(const lt_par *q)
+{
+    double T = q->ax * q->ax + q->as * q->as + q->az * q->az, D = q->ax * q->az;
+    return sqrt(0.5 * (T + sqrt(fmax(0, T * T - 4 * D * D))));
+}
+
+/* Tangent point (a, b) -> the point of the same ray on the projection's
+ * plane (orthographic: t / sqrt(1 + |t|^2)). */
+static void lt_plane_of(fxd_projection p, double a, double b, double *x, double *y)
+{
+    double rt = hypot(a, b), s;
+    if (p == FXD_PROJ_ORTHOGRAPHIC)
+        s = 1 / sqrt(1 + rt * rt);
+    else if (p == FXD_PROJ_RECTILINEAR || rt == 0)
+        s = 1;
+    else
+        s = proj_r(p, atan(rt)) / rt;
+    *x = s * a;
+    *y = s * b;
+}
+
+/* Point on the projection's plane -> its tangent point (orthographic:
+ * d / sqrt(1 - |d|^2)); 0 at or beyond 90 degrees. */
+static int lt_tangent_of(fxd_projection p, double x, double y, double *a, double *b)
+{
+    double r = hypot(x, y), s, t;
+    if (p == FXD_PROJ_ORTHOGRAPHIC) {
+        double h = (1 - r) * (1 + r);
+        if (!(h > 0))
+            return 0;
+        s = 1 / sqrt(h);
+    } else if (p == FXD_PROJ_RECTILINEAR || r == 0) {
+        s = 1;
+    } else {
+        if (fxd_projection_inverse(p, 1.0, r, &t) != FXD_OK || !(t < LT_HALF_PI))
+            return 0;
+        s = tan(t) / r;
+    }
+    *a = s * x;
+    *b = s * y;
+    return isfinite(*a) && isfinite(*b);
+}
+
 /* ---- Forward and inverse ---------------------------------------------------- */
 
 static int theta_ok(fxd_projection p, double tmax)
@@ -499,32 +604,31 @@ int fxd_distortion_forward(const fxd_distortion *d, fxd_projection p, double the
         return FXD_OK;
     }
     case FXD_DIST_LI_LI: {
-        /* find d with d + delta(d) = (x, y): the radial root first (the
-         * bracket grows from r until rho reaches r), then the full
-         * correction from there */
-        double a, b, rd = 0, hi = r, dr = 1;
-        int i;
-        if (r > 0) {
-            for (i = 0; i < 200; i++) {
-                double g = li_rho(d->c, hi, &dr);
-                if (!isfinite(g) || !(dr > 0))
-                    return FXD_E_MODEL;
-                if (g >= r)
-                    break;
-                hi *= 1.25;
-            }
-            if (i == 200)
-                return FXD_E_MODEL;
-            rd = solve_radial(li_rho, d->c, r, 0, hi, r);
-        }
-        a = rd * ca;
-        b = rd * sa;
-        if ((d->c[LI_P1] != 0 || d->c[LI_P2] != 0) &&
-            !solve_plane(li_plane, d->c, x, y, 2 * hi + 1e-3, &a, &b))
+        /* find d with d + delta(d) = (x, y) */
+        double a, b;
+        if (!li_uncorrect(d->c, r, ca, sa, &a, &b))
             return FXD_E_MODEL;
         *xd = a;
         *yd = b;
         return FXD_OK;
+    }
+    case FXD_DIST_LI_LI_TANGENT: {
+        /* the ray's tangent point tau, the corrected point A tau, u with
+         * u + delta(u) = A tau, the measured tangent point t = t0 + u and
+         * its point on the projection's plane */
+        lt_par q;
+        double tr, cu, cv, rc, a, b;
+        if (!(theta_max < LT_HALF_PI))
+            return FXD_E_MODEL;
+        lt_par_of(d, &q);
+        tr = tan(theta);
+        cu = q.ax * tr * ca + q.as * tr * sa;
+        cv = q.az * tr * sa;
+        rc = hypot(cu, cv);
+        if (!li_uncorrect(d->c, rc, rc > 0 ? cu / rc : 1.0, rc > 0 ? cv / rc : 0.0, &a, &b))
+            return FXD_E_MODEL;
+        lt_plane_of(p, a + q.x0, b + q.z0, xd, yd);
+        return isfinite(*xd) && isfinite(*yd) ? FXD_OK : FXD_E_MODEL;
     }
     }
     return FXD_E_MODEL;
@@ -608,6 +712,31 @@ int fxd_distortion_inverse(const fxd_distortion *d, fxd_projection p, double the
          * correction that happens to land in the field */
         if (fxd_distortion_forward(d, p, theta_max, t, ca2, sa2, &a, &b) != FXD_OK ||
             !(hypot(a - xd, b - yd) <= 1e-9 * (1 + hypot(xd, yd))))
+            return FXD_E_MODEL;
+        *theta = t;
+        *ca = ca2;
+        *sa = sa2;
+        return FXD_OK;
+    }
+    case FXD_DIST_LI_LI_TANGENT: {
+        /* closed form: t, u + delta(u), A^-1; then, as for li-li, the point
+         * must be the image of its ray (not past a fold) */
+        lt_par q;
+        double a, b, u, v, tx, tz, rt, ca2, sa2, fx, fz;
+        if (!(theta_max < LT_HALF_PI) || !lt_tangent_of(p, xd, yd, &a, &b))
+            return FXD_E_MODEL;
+        lt_par_of(d, &q);
+        li_correct(d->c, a - q.x0, b - q.z0, &u, &v, NULL);
+        tz = v / q.az;
+        tx = (u - q.as * tz) / q.ax;
+        rt = hypot(tx, tz);
+        if (!isfinite(rt) || !(rt <= tan(theta_max) * (1 + EDGE_SLACK)))
+            return FXD_E_MODEL;
+        t = fmin(atan(rt), theta_max);
+        ca2 = rt > 0 ? tx / rt : 1.0;
+        sa2 = rt > 0 ? tz / rt : 0.0;
+        if (fxd_distortion_forward(d, p, theta_max, t, ca2, sa2, &fx, &fz) != FXD_OK ||
+            !(hypot(fx - xd, fz - yd) <= 1e-9 * (1 + hypot(xd, yd))))
             return FXD_E_MODEL;
         *theta = t;
         *ca = ca2;
@@ -722,6 +851,27 @@ static int cv_tilt_positive(const double *c, fxd_projection p, double tmax, doub
     return 1;
 }
 
+/* The li-li correction is one to one where its corrected radii reach
+ * `target`: the radial part increasing up to the radius R that gets there,
+ * the Jacobian positive on the disc of radius R. 0 if not, with *g = the
+ * corrected radius at the fold (>= 0). */
+static int li_disc_ok(const double *c, double target, double *g)
+{
+    double R, fold = 0, radii[CHECK_RINGS + 1];
+    int j, ring;
+    if (!li_reach(c, target, &R, &fold)) {
+        *g = fmax(li_rho(c, fold, NULL), 0);
+        return 0;
+    }
+    for (j = 0; j <= CHECK_RINGS; j++)
+        radii[j] = R * j / CHECK_RINGS;
+    if (!plane_positive(li_plane, c, radii, &ring)) {
+        *g = fmax(li_rho(c, radii[ring], NULL), 0);
+        return 0;
+    }
+    return 1;
+}
+
 int fxd_distortion_check(const fxd_distortion *d, fxd_projection p, double theta_max,
                          double *fold_theta)
 {
@@ -772,19 +922,29 @@ int fxd_distortion_check(const fxd_distortion *d, fxd_projection p, double theta
         return FXD_OK;
     }
     case FXD_DIST_LI_LI: {
-        double rmax = proj_r(p, theta_max), R, radii[CHECK_RINGS + 1], t;
-        int j, ring;
-        if (!li_reach(d->c, rmax * LI_MARGIN, &R, &fold)) {
-            /* the corrected radius where it turns, as a field angle */
-            double g = li_rho(d->c, fold, NULL);
-            *fold_theta = proj_theta(p, fmin(fmax(g, 0), rmax), theta_max, &t) ? t : theta_max;
+        /* a fold at corrected radius g, as a field angle */
+        double rmax = proj_r(p, theta_max), g, t;
+        if (!li_disc_ok(d->c, rmax * LI_MARGIN, &g)) {
+            *fold_theta = proj_theta(p, fmin(g, rmax), theta_max, &t) ? t : theta_max;
             return FXD_E_MODEL;
         }
-        for (j = 0; j <= CHECK_RINGS; j++)
-            radii[j] = R * j / CHECK_RINGS;
-        if (!plane_positive(li_plane, d->c, radii, &ring)) {
-            double g = li_rho(d->c, radii[ring], NULL);
-            *fold_theta = proj_theta(p, fmin(fmax(g, 0), rmax), theta_max, &t) ? t : theta_max;
+        return FXD_OK;
+    }
+    case FXD_DIST_LI_LI_TANGENT: {
+        /* the field's rays have corrected points A tau with |A tau| <=
+         * smax tan(theta_max): the li-li check on that disc (u = t - t0);
+         * a fold at corrected radius g is first met by the ray at
+         * atan(g / smax). The tangent plane ends at 90 degrees. */
+        lt_par q;
+        double smax, g;
+        if (!(theta_max < LT_HALF_PI)) {
+            *fold_theta = LT_HALF_PI;
+            return FXD_E_MODEL;
+        }
+        lt_par_of(d, &q);
+        smax = lt_smax(&q);
+        if (!li_disc_ok(d->c, smax * tan(theta_max) * LI_MARGIN, &g)) {
+            *fold_theta = fmin(atan(g / smax), theta_max);
             return FXD_E_MODEL;
         }
         return FXD_OK;

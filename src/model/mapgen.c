@@ -104,7 +104,7 @@ static int check_opts(const fxd_mapgen_opts *o, size_t *text_len)
     } else {
         return FXD_E_ARG;
     }
-    if ((unsigned)o->siting > FXD_SITING_TOPLEFT)
+    if (!siting_valid(o->siting))
         return FXD_E_ARG;
     if (o->text) {
         n = strlen(o->text);
@@ -127,6 +127,7 @@ typedef struct section {
     uint32_t src_w, src_h;      /* source plane it reads */
     unsigned efmt, esize;
     double ox, oy;              /* chroma site offset in luma pixels */
+    unsigned ky;                /* chroma rows: 2 luma rows a chroma row (4:2:0), 1 (4:2:2) */
 } section;
 
 /* Write one entry at p: (qx, qy) in Q.F, or the invalid marker. */
@@ -163,7 +164,7 @@ static void put_entry(uint8_t *p, unsigned efmt, unsigned frac_bits, int valid,
 }
 
 /* Fill a map section's entries, row-major. Output site (i, j) of the plane
- * is full-resolution position (2i + ox, 2j + oy) for chroma, (i, j) for the
+ * is full-resolution position (2i + ox, ky j + oy) for chroma, (i, j) for the
  * full plane; the source position comes back in full-resolution pixels and
  * is mapped onto the section's source plane the same way. */
 static void fill_map(uint8_t *p, const section *s, int chroma, unsigned frac_bits,
@@ -177,12 +178,12 @@ static void fill_map(uint8_t *p, const section *s, int chroma, unsigned frac_bit
             int ok;
             if (chroma) {
                 u = 2.0 * i + s->ox;
-                v = 2.0 * j + s->oy;
+                v = (double)s->ky * j + s->oy;
             }
             ok = fn(ctx, u, v, &sx, &sy) == 1;
             if (ok && chroma) {
                 sx = (sx - s->ox) / 2;
-                sy = (sy - s->oy) / 2;
+                sy = (sy - s->oy) / s->ky;
             }
             ok = ok && fxd_quantize_coord(sx, s->src_w, frac_bits, &qx) &&
                  fxd_quantize_coord(sy, s->src_h, frac_bits, &qy);
@@ -214,7 +215,8 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
     if (out_w == 0 || out_h == 0 || out_w > FXD_MAX_DIM || out_h > FXD_MAX_DIM ||
         src_w < 2 || src_h < 2 || src_w > FXD_MAX_DIM || src_h > FXD_MAX_DIM)
         return FXD_E_ARG;
-    if (o.siting != FXD_SITING_NONE && ((src_w + 1) / 2 < 2 || (src_h + 1) / 2 < 2))
+    if (o.siting != FXD_SITING_NONE &&
+        ((src_w + 1) / 2 < 2 || (siting_ky(o.siting) == 2u && (src_h + 1) / 2 < 2)))
         return FXD_E_ARG; /* chroma source plane below 2 x 2 */
 
     memset(sec, 0, sizeof sec);
@@ -222,12 +224,13 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
     for (k = 0; k < (o.siting != FXD_SITING_NONE ? 2u : 1u); k++) {
         section *s = &sec[nsect++];
         s->type = o.kind == FXD_KIND_WEIGHTS ? FXD_SECT_WEIGHTS : FXD_SECT_COORD;
-        s->plane = k ? FXD_PLANE_CHROMA : FXD_PLANE_FULL;
+        s->plane = k ? siting_plane(o.siting) : FXD_PLANE_FULL;
         s->flags = FXD_MAP_SECT_CRITICAL;
+        s->ky = k ? siting_ky(o.siting) : 1u;
         s->width = k ? (out_w + 1) / 2 : out_w;
-        s->height = k ? (out_h + 1) / 2 : out_h;
+        s->height = k && s->ky == 2u ? (out_h + 1) / 2 : out_h;
         s->src_w = k ? (src_w + 1) / 2 : src_w;
-        s->src_h = k ? (src_h + 1) / 2 : src_h;
+        s->src_h = k && s->ky == 2u ? (src_h + 1) / 2 : src_h;
         if ((st = pick_format(&o, s->src_w, s->src_h, &s->efmt)) != FXD_OK)
             return st;
         s->esize = efmt_size(s->efmt);
@@ -291,7 +294,7 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
             d[FXD_MAP_SOFF_WBITS] = (uint8_t)(s->type == FXD_SECT_WEIGHTS ? 2 * o.frac_bits : 0);
             d[FXD_MAP_SOFF_EFMT] = (uint8_t)s->efmt;
             d[FXD_MAP_SOFF_ESIZE] = (uint8_t)s->esize;
-            fill_map(buf + s->offset, s, s->plane == FXD_PLANE_CHROMA, o.frac_bits, fn, ctx);
+            fill_map(buf + s->offset, s, s->plane != FXD_PLANE_FULL, o.frac_bits, fn, ctx);
         } else {
             memcpy(buf + s->offset, o.text, text_len);
         }

@@ -192,21 +192,22 @@ int fxd_mesh_write(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_
     if (out_w == 0u || out_h == 0u || out_w > FXD_MAX_DIM || out_h > FXD_MAX_DIM ||
         src_w < 2u || src_h < 2u || src_w > FXD_MAX_DIM || src_h > FXD_MAX_DIM ||
         frac_bits < FXD_FRAC_MIN || frac_bits > FXD_FRAC_MAX ||
-        (unsigned)siting > FXD_SITING_TOPLEFT || !text_ok(text, &text_len))
+        !siting_valid(siting) || !text_ok(text, &text_len))
         return FXD_E_ARG;
-    if (np == 2u && (half_up(src_w) < 2u || half_up(src_h) < 2u))
+    if (np == 2u && (half_up(src_w) < 2u || (siting_ky(siting) == 2u && half_up(src_h) < 2u)))
         return FXD_E_ARG;
 
     memset(sec, 0, sizeof sec);
     for (p = 0; p < np && st == FXD_OK; p++) {
-        uint32_t w = p ? half_up(out_w) : out_w, h = p ? half_up(out_h) : out_h;
+        uint32_t w = p ? half_up(out_w) : out_w;
+        uint32_t h = p && siting_ky(siting) == 2u ? half_up(out_h) : out_h;
         enc_plane *e = &enc[p];
         wsect *m = &sec[nsect++], *s = &sec[nsect++];
         st = encode_plane(e, p ? chroma : full, w, h, frac_bits);
         if (st != FXD_OK)
             break;
         m->type = FXD_SECT_MESH;
-        m->plane = p;
+        m->plane = p ? siting_plane(siting) : FXD_PLANE_FULL;
         m->flags = FXD_MAP_SECT_CRITICAL;
         m->size = e->mesh_size;
         m->width = e->gw;
@@ -217,7 +218,7 @@ int fxd_mesh_write(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_
         m->esize = e->vsz;
         m->e = e;
         s->type = FXD_SECT_SPANS;
-        s->plane = p;
+        s->plane = m->plane;
         s->flags = FXD_MAP_SECT_CRITICAL;
         s->size = e->span_size;
         s->width = w;
@@ -328,6 +329,7 @@ typedef struct mplane {
     uint32_t w, h, sw, sh;
     int chroma;
     double ox, oy;           /* chroma site offset, luma pixels */
+    unsigned ky;             /* luma rows a chroma row: 2 (4:2:0), 1 (4:2:2) */
     uint8_t *valid;          /* w x h */
     double *pos;             /* w x h x 2: exact position, clamped as a dense map does */
     uint32_t *span_count;    /* h */
@@ -350,19 +352,20 @@ static void free_plane(mplane *m)
 }
 
 /* The model at output site (u, v) of the plane, mapped onto the plane's
- * source (chroma: luma site (2u + ox, 2v + oy), source ((sx - ox)/2, ...)). */
+ * source (chroma: luma site (2u + ox, ky v + oy), source ((sx - ox)/2,
+ * (sy - oy)/ky)). */
 static int model_at(const mplane *m, fxd_coord_fn fn, void *ctx, double u, double v,
                     double *sx, double *sy)
 {
     if (m->chroma) {
         u = 2.0 * u + m->ox;
-        v = 2.0 * v + m->oy;
+        v = (double)m->ky * v + m->oy;
     }
     if (fn(ctx, u, v, sx, sy) != 1 || !isfinite(*sx) || !isfinite(*sy))
         return 0;
     if (m->chroma) {
         *sx = (*sx - m->ox) / 2;
-        *sy = (*sy - m->oy) / 2;
+        *sy = (*sy - m->oy) / m->ky;
     }
     return 1;
 }
@@ -580,8 +583,9 @@ static uint64_t dense_size(uint32_t ow, uint32_t oh, uint32_t sw, uint32_t sh, u
     unsigned nsect = np + (text_len > 0u);
     uint64_t end = FXD_MAP_HEADER_SIZE + (uint64_t)nsect * FXD_MAP_SECTION_ENTRY_SIZE;
     for (p = 0; p < np; p++) {
-        uint32_t w = p ? half_up(ow) : ow, h = p ? half_up(oh) : oh;
-        uint32_t pw = p ? half_up(sw) : sw, ph = p ? half_up(sh) : sh;
+        const int sub = p && siting_ky(siting) == 2u;
+        uint32_t w = p ? half_up(ow) : ow, h = sub ? half_up(oh) : oh;
+        uint32_t pw = p ? half_up(sw) : sw, ph = sub ? half_up(sh) : sh;
         int u16 = (((uint64_t)(pw - 1u) << F) - 1u) < 0xFFFFu &&
                   (((uint64_t)(ph - 1u) << F) - 1u) < 0xFFFFu;
         end = align_up(end) + (uint64_t)w * h * (u16 ? 4u : 6u);
@@ -612,7 +616,7 @@ int fxd_mapgen_mesh(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src
     memset(pl, 0, sizeof pl);
     if (o.frac_bits < FXD_FRAC_MIN || o.frac_bits > FXD_FRAC_MAX ||
         (o.step != 0u && (o.step < FXD_MESH_STEP_MIN || o.step > FXD_MESH_STEP_MAX)) ||
-        !(o.tolerance >= 0) || (unsigned)o.siting > FXD_SITING_TOPLEFT ||
+        !(o.tolerance >= 0) || !siting_valid(o.siting) ||
         (o.vertex_format != 0u && o.vertex_format != FXD_EFMT_VERTEX_S16 &&
          o.vertex_format != FXD_EFMT_VERTEX_S24) ||
         !text_ok(o.text, &text_len) || out_w == 0u || out_h == 0u || out_w > FXD_MAX_DIM ||
@@ -620,7 +624,7 @@ int fxd_mapgen_mesh(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src
         src_h > FXD_MAX_DIM)
         return FXD_E_ARG;
     np = o.siting != FXD_SITING_NONE ? 2u : 1u;
-    if (np == 2u && (half_up(src_w) < 2u || half_up(src_h) < 2u))
+    if (np == 2u && (half_up(src_w) < 2u || (siting_ky(o.siting) == 2u && half_up(src_h) < 2u)))
         return FXD_E_ARG;
 
     S->planes = np;
@@ -630,10 +634,11 @@ int fxd_mapgen_mesh(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src
         fxd_mesh_plane_stats *ps = &S->plane[p];
         unsigned s, lo = o.step ? o.step : FXD_MESH_STEP_MIN, hi = o.step ? o.step : FXD_MESH_STEP_MAX;
         m->chroma = p == 1u;
+        m->ky = p ? siting_ky(o.siting) : 1u;
         m->w = p ? half_up(out_w) : out_w;
-        m->h = p ? half_up(out_h) : out_h;
+        m->h = m->ky == 2u ? half_up(out_h) : out_h;
         m->sw = p ? half_up(src_w) : src_w;
-        m->sh = p ? half_up(src_h) : src_h;
+        m->sh = m->ky == 2u ? half_up(src_h) : src_h;
         if (m->chroma)
             siting_offset(o.siting, &m->ox, &m->oy);
         if ((st = exact_plane(m, fn, ctx, o.frac_bits)) != FXD_OK)

@@ -9,7 +9,9 @@
  * stations B apart on the X axis looking along +Y (camera x = +X, y = -Z,
  * z = +Y) turned by a few degrees, a 36 x 24 mm frame. A photo point is
  * the camera's ray through K = [cx 0 x0; 0 cz z0; 0 0 1] (the tangent
- * plane), the FDDLT correction undone by fixed-point iteration, and eq. 6.
+ * plane), the FDDLT correction undone by fixed-point iteration, and eq. 6:
+ * the paper's model, the correction on the tangent plane (cs_tangent_coeffs
+ * gives the same camera as an fxd_lens's li-li-tangent distortion).
  * All static: a header for two suites (CS_UNUSED keeps -Wunused-function
  * quiet for what one suite does not call).
  */
@@ -208,6 +210,25 @@ CS_UNUSED static void cs_distort(cs_cam *c, double scale)
     c->dist[2] = 0;
     c->dist[3] = scale * 4e-3 / f;
     c->dist[4] = scale * -2e-3 / f;
+}
+
+/* The camera as the li-li-tangent distortion of an orthographic fxd_lens
+ * (docs/lens.md) of focal length f: k1 f^2, k2 f^4, k3 f^6, p1 f, p2 f,
+ * x0 / f, z0 / f, cx / f, cz / f and the skew 0 (written from the
+ * definitions here, not from src/model/calib.c). */
+CS_UNUSED static void cs_tangent_coeffs(const cs_cam *c, double co[10])
+{
+    double f = c->f, f2 = f * f;
+    co[0] = c->dist[0] * f2;
+    co[1] = c->dist[1] * f2 * f2;
+    co[2] = c->dist[2] * f2 * f2 * f2;
+    co[3] = c->dist[3] * f;
+    co[4] = c->dist[4] * f;
+    co[5] = c->x0 / f;
+    co[6] = c->z0 / f;
+    co[7] = c->cx / f;
+    co[8] = c->cz / f;
+    co[9] = 0;
 }
 
 #endif

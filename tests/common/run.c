@@ -61,22 +61,65 @@ const char *tr_path(const char *dir, const char *name)
     return b;
 }
 
+/* With $FXD_TOOL_WRAPPER set, a copy of argv with its words inserted
+ * before the first argument that names a tool of $FXD_BIN; NULL when
+ * there is nothing to wrap (or no memory: the run is then unwrapped). */
+static const char **wrap_tool_argv(const char *const *argv, char **buf)
+{
+    const char *wrap = getenv("FXD_TOOL_WRAPPER");
+    const char *bin = getenv("FXD_BIN");
+    const char **nv;
+    size_t blen, n = 0, i, k = 0, t;
+    char *tok;
+    *buf = NULL;
+    if (wrap == NULL || wrap[0] == '\0' || bin == NULL || bin[0] == '\0')
+        return NULL;
+    blen = strlen(bin);
+    while (argv[n] != NULL)
+        n++;
+    for (t = 0; t < n; t++)
+        if (strncmp(argv[t], bin, blen) == 0 && argv[t][blen] == '/')
+            break;
+    if (t == n)
+        return NULL;
+    *buf = strdup(wrap);
+    nv = (const char **)malloc((n + strlen(wrap) / 2 + 2) * sizeof *nv);
+    if (*buf == NULL || nv == NULL) {
+        free(*buf);
+        free(nv);
+        *buf = NULL;
+        return NULL;
+    }
+    for (i = 0; i < t; i++)
+        nv[k++] = argv[i];
+    for (tok = strtok(*buf, " \t"); tok != NULL; tok = strtok(NULL, " \t"))
+        nv[k++] = tok;
+    for (i = t; i < n; i++)
+        nv[k++] = argv[i];
+    nv[k] = NULL;
+    return nv;
+}
+
 pid_t tr_spawn(const char *const *argv, const char *in, const char *out, const char *err)
 {
     posix_spawn_file_actions_t fa;
     pid_t pid;
     int rc;
+    char *wrap_buf;
+    const char **wrapped = wrap_tool_argv(argv, &wrap_buf);
+    if (wrapped != NULL)
+        argv = wrapped;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 0, in, O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&fa, 2, err, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     rc = posix_spawnp(&pid, argv[0], &fa, NULL, (char *const *)argv, environ);
     posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) {
+    if (rc != 0)
         fprintf(stderr, "  cannot start %s: %s\n", argv[0], strerror(rc));
-        return -1;
-    }
-    return pid;
+    free(wrapped);
+    free(wrap_buf);
+    return rc != 0 ? -1 : pid;
 }
 
 int tr_wait(pid_t pid, int limit_ms)
@@ -114,8 +157,23 @@ int tr_wait(pid_t pid, int limit_ms)
     return -1;
 }
 
-int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *tool,
-                  va_list ap)
+int tr_tool_argv(const tr_env *e, const char **argv, int n, char *toolpath, const char *tool)
+{
+    int i;
+    for (i = 0; i < e->nrunner; i++)
+        argv[n++] = e->runner[i];
+    snprintf(toolpath, TR_PATH_LEN, "%s/%s", e->bin != NULL ? e->bin : ".", tool);
+    argv[n++] = toolpath;
+    return n;
+}
+
+int tr_slowdown(const tr_env *e)
+{
+    return e->nrunner > 0 ? 10 : 1;
+}
+
+pid_t tr_spawn_tool_v(const tr_env *e, const char *in, const char *out, const char *err,
+                      const char *tool, va_list ap)
 {
     const char *argv[TR_MAX_ARGS + 20];
     char toolpath[TR_PATH_LEN];
@@ -128,10 +186,15 @@ int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *
     while ((a = va_arg(ap, const char *)) != NULL && n < TR_MAX_ARGS + 18)
         argv[n++] = a;
     argv[n] = NULL;
-    return tr_wait(tr_spawn(argv, in != NULL ? in : "/dev/null",
-                            out != NULL ? out : tr_path(e->dir, "stdout.txt"),
-                            tr_path(e->dir, "stderr.txt")),
-                   0);
+    return tr_spawn(argv, in != NULL ? in : "/dev/null",
+                    out != NULL ? out : tr_path(e->dir, "stdout.txt"),
+                    err != NULL ? err : tr_path(e->dir, "stderr.txt"));
+}
+
+int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *tool,
+                  va_list ap)
+{
+    return tr_wait(tr_spawn_tool_v(e, in, out, NULL, tool, ap), 0);
 }
 
 char *tr_slurp(const char *path, size_t *len)

@@ -34,17 +34,35 @@ void tr_env_teardown(tr_env *e);
 const char *tr_path(const char *dir, const char *name);
 
 /* Spawn argv[0] (PATH search) with stdin from `in`, stdout to `out` and
- * stderr to `err` (each opened by path). The pid, or -1 with a message. */
+ * stderr to `err` (each opened by path). The pid, or -1 with a message.
+ * With $FXD_TOOL_WRAPPER set (words split on spaces and tabs, e.g.
+ * "valgrind --error-exitcode=99 -q"), they are inserted before the first
+ * argument that is a tool of $FXD_BIN ("$FXD_BIN/..."), wherever it is in
+ * argv: a tool run through unshare/sh is wrapped too. */
 pid_t tr_spawn(const char *const *argv, const char *in, const char *out, const char *err);
 /* Wait for pid: its exit status, or 128 + signal, or -1. With limit_ms > 0
  * the process is killed after that long and -2 returned. pid < 0: -1. */
 int tr_wait(pid_t pid, int limit_ms);
+
+/* Appends the runner prefix and "e->bin/tool" (formatted into `toolpath`,
+ * TR_PATH_LEN bytes) to argv at index n, for a command line that starts a
+ * tool through another program (unshare, sh); the new count. argv needs
+ * room for e->nrunner + 1 more entries. */
+int tr_tool_argv(const tr_env *e, const char **argv, int n, char *toolpath, const char *tool);
+/* How much longer to allow a tool under a runner (qemu-user) for waits
+ * that only guard against hangs or poll for output: 1 natively, 10 with
+ * $FXD_RUNNER set. Never used to relax what a test asserts. */
+int tr_slowdown(const tr_env *e);
 
 /* Run e->bin/tool under the runner prefix with the NULL-terminated
  * arguments in ap; stdin from `in` (NULL: /dev/null), stdout to `out`
  * (NULL: dir/stdout.txt), stderr to dir/stderr.txt. Waits without limit. */
 int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *tool,
                   va_list ap);
+/* The same without waiting: the pid (of the runner when there is one), or
+ * -1. `err` NULL: dir/stderr.txt. */
+pid_t tr_spawn_tool_v(const tr_env *e, const char *in, const char *out, const char *err,
+                      const char *tool, va_list ap);
 
 /* Whole file, NUL-terminated (the NUL not counted in *len); NULL on failure. */
 char *tr_slurp(const char *path, size_t *len);

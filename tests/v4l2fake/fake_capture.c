@@ -12,7 +12,7 @@
  * A "device" is a regular file starting with a text header (first 4 KiB):
  *
  *   FXDFAKE
- *   formats=NV12,YUYV      device formats, in ENUM_FMT order (NV12 GREY YUYV YU12)
+ *   formats=NV12,YUYV      device formats, in ENUM_FMT order (NV12 GREY YUYV UYVY YU12)
  *   size=WxH               the one frame size the sensor has
  *   y4m=PATH               frames (8-bit C420* or Cmono Y4M of WxH), looped
  *   interval_us=N          frame period: DQBUF waits until the frame is due (as if
@@ -26,8 +26,8 @@
  * plugin backs them with the file: REQBUFS ftruncates it, QUERYBUF gives
  * offset BASE + i * bufsize, and DQBUF pwrites the frame at its buffer's
  * offset just before handing the buffer out. Frame k of the stream is
- * frame k mod N of the Y4M, converted to the negotiated format (YUYV
- * repeats each 4:2:0 chroma row on both luma rows, so libv4l2's YUYV to
+ * frame k mod N of the Y4M, converted to the negotiated format (YUYV and
+ * UYVY repeat each 4:2:0 chroma row on both luma rows, so libv4l2's YUYV to
  * YU12 conversion, which averages row pairs, gives back the Y4M bytes).
  */
 #include <errno.h>
@@ -84,6 +84,7 @@ static uint32_t fourcc_of(const char *s, size_t n)
     if (n == 4 && memcmp(s, "NV12", 4) == 0) return V4L2_PIX_FMT_NV12;
     if (n == 4 && memcmp(s, "GREY", 4) == 0) return V4L2_PIX_FMT_GREY;
     if (n == 4 && memcmp(s, "YUYV", 4) == 0) return V4L2_PIX_FMT_YUYV;
+    if (n == 4 && memcmp(s, "UYVY", 4) == 0) return V4L2_PIX_FMT_UYVY;
     if (n == 4 && memcmp(s, "YU12", 4) == 0) return V4L2_PIX_FMT_YUV420;
     return 0;
 }
@@ -92,7 +93,8 @@ static void geometry(fake *f, uint32_t fourcc, size_t *bpl, size_t *size)
 {
     size_t cw = (f->w + 1u) / 2u, ch = (f->h + 1u) / 2u;
     switch (fourcc) {
-    case V4L2_PIX_FMT_YUYV: *bpl = (size_t)f->w * 2u; *size = *bpl * f->h; break;
+    case V4L2_PIX_FMT_YUYV:
+    case V4L2_PIX_FMT_UYVY: *bpl = (size_t)f->w * 2u; *size = *bpl * f->h; break;
     case V4L2_PIX_FMT_GREY: *bpl = f->w; *size = (size_t)f->w * f->h; break;
     case V4L2_PIX_FMT_NV12: *bpl = f->w; *size = (size_t)f->w * f->h + 2u * cw * ch; break;
     default: *bpl = f->w; *size = (size_t)f->w * f->h + 2u * cw * ch; break;
@@ -262,15 +264,20 @@ static void render(fake *f, long k, uint8_t *out)
             }
         break;
     case V4L2_PIX_FMT_YUYV:
+    case V4L2_PIX_FMT_UYVY: {
+        /* byte offsets of Y0 U Y1 V in a macropixel */
+        int uy = f->fourcc == V4L2_PIX_FMT_UYVY;
+        size_t oy0 = uy ? 1 : 0, ou = uy ? 0 : 1, oy1 = uy ? 3 : 2, ov = uy ? 2 : 3;
         for (y = 0; y < H; y++)
             for (x = 0; x < W; x += 2) {
                 uint8_t *o = out + y * W * 2 + x * 2;
-                o[0] = src[y * W + x];
-                o[1] = U ? U[(y / 2) * cw + x / 2] : 128;
-                o[2] = x + 1 < W ? src[y * W + x + 1] : src[y * W + x];
-                o[3] = V ? V[(y / 2) * cw + x / 2] : 128;
+                o[oy0] = src[y * W + x];
+                o[ou] = U ? U[(y / 2) * cw + x / 2] : 128;
+                o[oy1] = x + 1 < W ? src[y * W + x + 1] : src[y * W + x];
+                o[ov] = V ? V[(y / 2) * cw + x / 2] : 128;
             }
         break;
+    }
     default: /* YU12 */
         memcpy(out, src, W * H);
         if (U) {

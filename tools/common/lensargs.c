@@ -71,6 +71,7 @@ const char *tool_dist_coeff_names(fxd_distortion_model m)
     case FXD_DIST_KANNALA_BRANDT: return "k1 k2 k3 k4";
     case FXD_DIST_OPENCV: return "k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [taux tauy]]]]";
     case FXD_DIST_LI_LI: return "k1 k2 k3 p1 p2";
+    case FXD_DIST_LI_LI_TANGENT: return "k1 k2 k3 p1 p2 [x0 z0 [ax az as]]";
     default: return "none";
     }
 }
@@ -81,6 +82,7 @@ const char *tool_dist_coeff_counts(fxd_distortion_model m)
     case FXD_DIST_KANNALA_BRANDT: return "4";
     case FXD_DIST_OPENCV: return "4, 5, 8, 12 or 14";
     case FXD_DIST_LI_LI: return "5";
+    case FXD_DIST_LI_LI_TANGENT: return "5, 7 or 10";
     default: return "0";
     }
 }

@@ -430,6 +430,7 @@ const char *tool_siting_name(unsigned siting)
     case FXD_SITING_CENTER: return "jpeg";
     case FXD_SITING_LEFT: return "mpeg2";
     case FXD_SITING_TOPLEFT: return "paldv";
+    case FXD_SITING_422: return "422";
     default: return "unknown";
     }
 }

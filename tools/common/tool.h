@@ -134,7 +134,7 @@ int tool_parse_choice(const char *what, const char *s, const char *const *names)
 /** 1 when `path` ends in `ext` (".png"), case-insensitively. */
 int tool_has_ext(const char *path, const char *ext);
 
-/** Y4M-style name of a map chroma siting: "none", "jpeg", "mpeg2", "paldv". */
+/** Y4M-style name of a map chroma siting: "none", "jpeg", "mpeg2", "paldv", "422". */
 const char *tool_siting_name(unsigned siting);
 
 /** Name of a map entry format ("u16 coord", "u24 coord", "u16 weights",

@@ -22,6 +22,7 @@
 #include "fxdewarp/status.h"
 #include "le.h"
 #include "remap_internal.h"
+#include "spans.h"
 
 #if FXD_MESH_CHUNK < 1 || FXD_MESH_CHUNK > 4096
 #error "FXD_MESH_CHUNK: 1 .. 4096 pixels"
@@ -197,60 +198,12 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
 #undef FXD_MESH_RUN
 #undef FXD_MESH_IN
 
-/* The entry format of a plane's chunks: u16 when every position of the
- * source plane fits below the all-ones marker, as for dense maps. */
-static unsigned chunk_format(const fxd_map_plane *mp)
+unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp)
 {
     return ((mp->src_width - 1u) << mp->frac_bits) <= 0xFFFFu &&
                    ((mp->src_height - 1u) << mp->frac_bits) <= 0xFFFFu
                ? (unsigned)FXD_EFMT_COORD_U16
                : (unsigned)FXD_EFMT_COORD_U24;
-}
-
-static void fill_run(uint8_t *d, uint32_t n, unsigned nch, const uint8_t *fill)
-{
-    uint32_t i;
-    unsigned c;
-    for (i = 0; i < n; i++, d += nch)
-        for (c = 0; c < nch; c++)
-            d[c] = fill[c];
-}
-
-/* Span iteration over a validated SPANS row: span_first(), then
- * span_get() until it returns 0. A row without a valid pixel yields the
- * empty span [0, 0). */
-typedef struct span_it {
-    const uint8_t *next; /* next list entry; NULL for a one-span row */
-    uint32_t e;          /* the entry span_get() decodes next */
-    int more;
-} span_it;
-
-static void span_first(const fxd_map_plane *mp, uint32_t y, span_it *it)
-{
-    uint32_t e = fxdi_le32(mp->spans + (size_t)y * 4u);
-    it->next = NULL;
-    if ((e & FXD_SPAN_MULTI) != 0u) {
-        it->next = mp->span_list + (size_t)(e & ~FXD_SPAN_MULTI) * 4u;
-        e = fxdi_le32(it->next);
-        it->next += 4;
-    }
-    it->e = e;
-    it->more = 1;
-}
-
-static int span_get(span_it *it, uint32_t *x0, uint32_t *x1)
-{
-    if (!it->more)
-        return 0;
-    *x0 = it->e & 0xFFFFu;
-    *x1 = (it->e >> 16) & 0x7FFFu;
-    if (it->next != NULL && (it->e & FXD_SPAN_LAST) == 0u) {
-        it->e = fxdi_le32(it->next);
-        it->next += 4;
-    } else {
-        it->more = 0;
-    }
-    return 1;
 }
 
 /* The chunked path: positions of pixels [x0, x1) of the row a chunk at a
@@ -364,7 +317,7 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
     fxd_map_plane chunk; /* a dense COORD plane describing buf */
     mesh_row m;
     uint32_t y;
-    const unsigned ofmt = chunk_format(mp);
+    const unsigned ofmt = fxdi_mesh_chunk_format(mp);
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
     /* the fused kernel, under the row kernels' conditions */
     const fxdi_mesh_set *ms = fxdi_mesh_kernels();
@@ -392,11 +345,11 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
     for (y = y0; y < y1; y++) {
         uint8_t *d = dst + (size_t)y * ds;
         uint32_t x0, x1, end = 0;
-        span_it it;
+        fxdi_span_it it;
         mesh_set_row(mp, &m, y);
-        span_first(mp, y, &it);
-        while (span_get(&it, &x0, &x1)) {
-            fill_run(d + (size_t)end * nch, x0 - end, nch, fill);
+        fxdi_span_first(mp, y, &it);
+        while (fxdi_span_get(&it, &x0, &x1)) {
+            fxdi_fill_run(d + (size_t)end * nch, x0 - end, nch, fill);
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
             if (fn != NULL)
                 run_fused(&m, fn, step, ms->cols, &chunk, buf, x0, x1, src, ss, d, nch, fill);
@@ -405,7 +358,7 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
                 run_chunked(&m, &chunk, buf, x0, x1, src, ss, d, nch, fill);
             end = x1;
         }
-        fill_run(d + (size_t)end * nch, mp->width - end, nch, fill);
+        fxdi_fill_run(d + (size_t)end * nch, mp->width - end, nch, fill);
     }
 }
 
@@ -437,12 +390,12 @@ int fxd_mesh_row_spans(const fxd_map_plane *mp, uint32_t y, uint32_t *xs, uint32
                        uint32_t *count)
 {
     uint32_t x0, x1, n = 0;
-    span_it it;
+    fxdi_span_it it;
     if (mp == NULL || mp->type != FXD_SECT_MESH || mp->spans == NULL || count == NULL ||
         y >= mp->height || (xs == NULL && max != 0u))
         return FXD_E_ARG;
-    span_first(mp, y, &it);
-    while (span_get(&it, &x0, &x1)) {
+    fxdi_span_first(mp, y, &it);
+    while (fxdi_span_get(&it, &x0, &x1)) {
         if (x0 == x1)
             continue; /* the empty row */
         if (n < max) {

@@ -23,6 +23,12 @@ void fxdi_remap_row(const fxd_map_plane *mp, const uint8_t *e, const uint8_t *sr
  * dst (pitch ds), nch channels (mesh.c): positions generated a chunk of
  * FXD_MESH_CHUNK pixels at a time into COORD entries on the stack, then
  * fxdi_remap_row(); pixels outside the row's spans get `fill`, unread. */
+/* The entry format of mesh chunks reading mp's source plane (src_width x
+ * src_height at F = frac_bits): COORD_U16 when every position fits below
+ * the all-ones marker, as for dense maps, else COORD_U24. The tile path
+ * uses it for a tile's rectangle. */
+unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp);
+
 void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, size_t ss,
                    uint8_t *dst, size_t ds, const uint8_t *fill, uint32_t y0, uint32_t y1);
 

@@ -332,9 +332,7 @@ static void tile_plane(const fxd_map_plane *mp, unsigned nch, const uint8_t *src
     pd.weight_bits = mp->weight_bits;
     pd.entries = buf;
     if (mp->type == FXD_SECT_MESH) {
-        int u16 = r->w >= 2u && ((r->w - 1u) << mp->frac_bits) <= 0xFFFFu &&
-                  ((r->h - 1u) << mp->frac_bits) <= 0xFFFFu;
-        pd.entry_format = (uint8_t)(u16 ? FXD_EFMT_COORD_U16 : FXD_EFMT_COORD_U24);
+        pd.entry_format = (uint8_t)fxdi_mesh_chunk_format(&pd);
         pd.weight_bits = 0;
     } else {
         pd.type = mp->type;

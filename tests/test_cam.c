@@ -308,6 +308,13 @@ static void test_native_nv12(void **state)
     assert_int_equal(RUN_CAM("-m", P("m.fxdmap"), "-d", P("nv12.dev"), "-o", P("o1t.y4m"),
                              "--frames", "7", "--threads", "2", "--buffers", "3"), 0);
     check_frames(P("o1t.y4m"), P("ref.y4m"), 7);
+    /* An NV12-only device: libv4l2 lists only its conversions (YU12, RGB);
+     * fxd-cam finds the NV12 with conversion disabled and streams it. */
+    make_dev("nv12only.dev", "formats=NV12\nsize=192x144\ny4m=%s", P("src.y4m"));
+    assert_int_equal(RUN_CAM("-m", P("m.fxdmap"), "-d", P("nv12only.dev"), "-o", P("o1n.y4m"),
+                             "--frames", "5"), 0);
+    assert_true(err_has("NV12 (native)"));
+    check_frames(P("o1n.y4m"), P("ref.y4m"), 5);
 }
 
 static void test_native_grey(void **state)

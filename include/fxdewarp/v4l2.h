@@ -40,6 +40,7 @@ typedef enum fxd_v4l2_path {
 typedef struct fxd_v4l2_cam {
     int fd;                          /* libv4l2 descriptor, -1 when closed */
     char driver[16], card[32], bus[32];
+    const char *dev;                 /* the path given to fxd_v4l2_open (not copied) */
     /* Negotiated format (valid after fxd_v4l2_set_format) */
     uint32_t fourcc;                 /* V4L2_PIX_FMT_NV12, _GREY, _YUV420, _YUYV or _UYVY */
     uint32_t src_fourcc;             /* the device's own format behind a conversion */
@@ -71,7 +72,8 @@ const char *fxd_v4l2_fourcc_str(uint32_t fourcc, char buf[5]);
 
 /**
  * Open `path` with v4l2_open(O_RDWR | O_NONBLOCK) and check with
- * VIDIOC_QUERYCAP that it is a streaming video capture device.
+ * VIDIOC_QUERYCAP that it is a streaming video capture device. `path` must
+ * stay valid until fxd_v4l2_set_format (which may open it again).
  * @return FXD_OK; FXD_E_IO (open or QUERYCAP failed, errno set: ENOTTY
  *         for a file that is no V4L2 device); FXD_E_UNSUPPORTED (no
  *         capture or no streaming capability). On failure c->fd is -1.

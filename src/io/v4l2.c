@@ -56,6 +56,7 @@ int fxd_v4l2_open(fxd_v4l2_cam *c, const char *path)
     if (c == NULL || path == NULL)
         return FXD_E_ARG;
     memset(c, 0, sizeof *c);
+    c->dev = path;
     c->fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
     if (c->fd < 0) {
         c->fd = -1;
@@ -98,6 +99,39 @@ static int has_native(int fd, uint32_t fourcc)
     return 0;
 }
 
+/* libv4l2 hides a device's own formats when it takes all of them to need
+ * conversion (an NV12-only sensor then lists YU12, RGB3 and BGR3 only).
+ * Look at the device with conversion disabled and, when it streams
+ * `fourcc` itself, use that descriptor instead: 1 when c->fd now has it. */
+static int native_unconverted(fxd_v4l2_cam *c, uint32_t fourcc)
+{
+    int fd, lfd;
+    if (c->dev == NULL)
+        return 0;
+    fd = open(c->dev, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return 0;
+    lfd = v4l2_fd_open(fd, V4L2_DISABLE_CONVERSION);
+    if (lfd < 0) {
+        close(fd);
+        return 0;
+    }
+    if (!has_native(lfd, fourcc)) {
+        v4l2_close(lfd);
+        return 0;
+    }
+    v4l2_close(c->fd);
+    c->fd = lfd;
+    return 1;
+}
+
+/* The device's own `fourcc`, through libv4l2's descriptor or without its
+ * conversion. */
+static int find_native(fxd_v4l2_cam *c, uint32_t fourcc)
+{
+    return has_native(c->fd, fourcc) || native_unconverted(c, fourcc);
+}
+
 static fxd_pixfmt pixfmt_of(uint32_t fourcc)
 {
     switch (fourcc) {
@@ -124,9 +158,9 @@ int fxd_v4l2_set_format(fxd_v4l2_cam *c, fxd_pixfmt want, uint32_t w, uint32_t h
         if (pixfmt_of(fourcc) == FXD_PIX_NONE)
             return FXD_E_FORMAT;
     } else if (want == FXD_PIX_GRAY8) {
-        fourcc = has_native(c->fd, V4L2_PIX_FMT_GREY) ? V4L2_PIX_FMT_GREY : V4L2_PIX_FMT_YUV420;
+        fourcc = find_native(c, V4L2_PIX_FMT_GREY) ? V4L2_PIX_FMT_GREY : V4L2_PIX_FMT_YUV420;
     } else if (want == FXD_PIX_NV12 || want == FXD_PIX_NONE) {
-        fourcc = has_native(c->fd, V4L2_PIX_FMT_NV12) ? V4L2_PIX_FMT_NV12 : V4L2_PIX_FMT_YUV420;
+        fourcc = find_native(c, V4L2_PIX_FMT_NV12) ? V4L2_PIX_FMT_NV12 : V4L2_PIX_FMT_YUV420;
     } else if (want == FXD_PIX_I420) {
         fourcc = V4L2_PIX_FMT_YUV420;
     } else if (want == FXD_PIX_YUYV || want == FXD_PIX_UYVY) {
@@ -134,9 +168,9 @@ int fxd_v4l2_set_format(fxd_v4l2_cam *c, fxd_pixfmt want, uint32_t w, uint32_t h
          * and RGB, never to 4:2:2. */
         uint32_t first = want == FXD_PIX_YUYV ? V4L2_PIX_FMT_YUYV : V4L2_PIX_FMT_UYVY;
         uint32_t other = want == FXD_PIX_YUYV ? V4L2_PIX_FMT_UYVY : V4L2_PIX_FMT_YUYV;
-        if (has_native(c->fd, first))
+        if (find_native(c, first))
             fourcc = first;
-        else if (has_native(c->fd, other))
+        else if (find_native(c, other))
             fourcc = other;
         else
             return FXD_E_FORMAT;

@@ -47,38 +47,50 @@ static void copy_str(char *dst, size_t n, const uint8_t *src, size_t srcn)
     dst[i] = '\0';
 }
 
+/* Open `path` through libv4l2 and check with VIDIOC_QUERYCAP that it
+ * streams and has capability `need` (capture or output): FXD_OK with *fd
+ * and *cap set, or a status with *fd = -1 (errno kept for FXD_E_IO). */
+static int open_device(const char *path, uint32_t need, int *fd, struct v4l2_capability *cap)
+{
+    uint32_t caps;
+    int e;
+    *fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (*fd < 0) {
+        *fd = -1;
+        return FXD_E_IO;
+    }
+    memset(cap, 0, sizeof *cap);
+    if (xioctl(*fd, VIDIOC_QUERYCAP, cap) != 0) {
+        e = errno;
+        v4l2_close(*fd);
+        *fd = -1;
+        errno = e;
+        return FXD_E_IO;
+    }
+    caps = (cap->capabilities & V4L2_CAP_DEVICE_CAPS) ? cap->device_caps : cap->capabilities;
+    if (!(caps & need) || !(caps & V4L2_CAP_STREAMING)) {
+        v4l2_close(*fd);
+        *fd = -1;
+        return FXD_E_UNSUPPORTED;
+    }
+    return FXD_OK;
+}
+
 int fxd_v4l2_open(fxd_v4l2_cam *c, const char *path)
 {
     struct v4l2_capability cap;
-    uint32_t caps;
-    int e;
+    int st;
 
     if (c == NULL || path == NULL)
         return FXD_E_ARG;
     memset(c, 0, sizeof *c);
     c->dev = path;
-    c->fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
-    if (c->fd < 0) {
-        c->fd = -1;
-        return FXD_E_IO;
-    }
-    memset(&cap, 0, sizeof cap);
-    if (xioctl(c->fd, VIDIOC_QUERYCAP, &cap) != 0) {
-        e = errno;
-        v4l2_close(c->fd);
-        c->fd = -1;
-        errno = e;
-        return FXD_E_IO;
-    }
+    st = open_device(path, V4L2_CAP_VIDEO_CAPTURE, &c->fd, &cap);
+    if (st != FXD_OK)
+        return st;
     copy_str(c->driver, sizeof c->driver, cap.driver, sizeof cap.driver);
     copy_str(c->card, sizeof c->card, cap.card, sizeof cap.card);
     copy_str(c->bus, sizeof c->bus, cap.bus_info, sizeof cap.bus_info);
-    caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
-    if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
-        v4l2_close(c->fd);
-        c->fd = -1;
-        return FXD_E_UNSUPPORTED;
-    }
     return FXD_OK;
 }
 
@@ -437,33 +449,16 @@ void fxd_v4l2_close(fxd_v4l2_cam *c)
 int fxd_v4l2_out_open(fxd_v4l2_out *o, const char *path)
 {
     struct v4l2_capability cap;
-    uint32_t caps;
-    int e;
+    int st;
 
     if (o == NULL || path == NULL)
         return FXD_E_ARG;
     memset(o, 0, sizeof *o);
-    o->fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
-    if (o->fd < 0) {
-        o->fd = -1;
-        return FXD_E_IO;
-    }
-    memset(&cap, 0, sizeof cap);
-    if (xioctl(o->fd, VIDIOC_QUERYCAP, &cap) != 0) {
-        e = errno;
-        v4l2_close(o->fd);
-        o->fd = -1;
-        errno = e;
-        return FXD_E_IO;
-    }
+    st = open_device(path, V4L2_CAP_VIDEO_OUTPUT, &o->fd, &cap);
+    if (st != FXD_OK)
+        return st;
     copy_str(o->driver, sizeof o->driver, cap.driver, sizeof cap.driver);
     copy_str(o->card, sizeof o->card, cap.card, sizeof cap.card);
-    caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
-    if (!(caps & V4L2_CAP_VIDEO_OUTPUT) || !(caps & V4L2_CAP_STREAMING)) {
-        v4l2_close(o->fd);
-        o->fd = -1;
-        return FXD_E_UNSUPPORTED;
-    }
     return FXD_OK;
 }
 

@@ -385,8 +385,30 @@ static void make_fused_mesh(tmesh *m, tu_rng *r, unsigned F, unsigned s, unsigne
     t->vfmt = vfmt;
     t->v = malloc((size_t)t->gw * t->gh * 2u * sizeof *t->v);
     assert_non_null(t->v);
-    random_vertices(t, F, r, tu_rng_below(r, 4) == 0,
-                    vfmt == FXD_EFMT_VERTEX_S16 ? 32768 : vlimit(F));
+    if (tu_rng_below(r, 2) == 0) {
+        random_vertices(t, F, r, tu_rng_below(r, 4) == 0,
+                        vfmt == FXD_EFMT_VERTEX_S16 ? 32768 : vlimit(F));
+    } else {
+        /* every position inside the source, no clamp needed (the kernels'
+         * fast paths): a sheared grid over [0.2, n - 1.2] with jitter */
+        const double one = ldexp(1.0, (int)F), ux = (double)(t->gw - 1u) * (double)(1u << s);
+        const double uy = (double)(t->gh - 1u) * (double)(1u << s) + 1.0;
+        const double shx = 0.2 * tu_rng_unit(r), shy = 0.2 * tu_rng_unit(r) - 0.1;
+        uint32_t i, j;
+        for (j = 0; j < t->gh; j++) {
+            for (i = 0; i < t->gw; i++) {
+                const double u = (double)i * (double)(1u << s) / (ux + 1.0);
+                const double v = (double)j * (double)(1u << s) / uy;
+                const double x = 0.2 + ((double)m->sw - 1.4) * ((1.0 - shx) * u + shx * v) +
+                                 0.2 * (tu_rng_unit(r) - 0.5);
+                const double y = 0.2 + ((double)m->sh - 1.4) * (0.1 + 0.8 * v + shy * u) +
+                                 0.2 * (tu_rng_unit(r) - 0.5);
+                int32_t *p = t->v + 2u * ((size_t)j * t->gw + i);
+                p[0] = (int32_t)floor(fmin(fmax(x, 0.0), (double)m->sw - 1.2) * one);
+                p[1] = (int32_t)floor(fmin(fmax(y, 0.0), (double)m->sh - 1.2) * one);
+            }
+        }
+    }
     random_spans(t, r, &ns);
     d.step = s;
     d.vertex_format = vfmt;

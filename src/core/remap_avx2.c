@@ -104,7 +104,7 @@ FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, cons
 {
     const __m256i mask = SET16((1u << F) - 1u);
     const __m256i fx = _mm256_and_si256(dx, mask);
-    /* (2^F - fx) | fx << 8; F = 8: 255 - fx, the p00' term is added below */
+    /* (2^F - fx) | fx << 8; F = 8: 255 - fx, the p00 term is added below */
     const __m256i wx = _mm256_sub_epi16(_mm256_or_si256(_mm256_slli_si256(fx, 1),
                                                         SET16(F == 8u ? 255u : 1u << F)), fx);
     __m256i top, bot;
@@ -118,28 +118,34 @@ FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, cons
         /* (x + 2^(F-1)) >> F = mulhrs(x, 2^(15-F)) for 0 <= x = top + floor(..) < 2^15 */
         return _mm256_mulhrs_epi16(_mm256_add_epi16(top, bot), SET16(1u << (15 - F)));
     }
+    if (F == 8u) {
+        /* top'' = (255 - fx) (p00 - 128) + fx (p01 - 128) + p00 = top - 32640,
+         * in [-32640, 32640] (the weights sum to 255) */
+        const __m256i lo = SET16(0x00FF), fy = _mm256_and_si256(dy, mask);
+        const __m256i ny = _mm256_sub_epi16(SET16(256), fy), bias = SET32(32640 * 256 + (1 << 15));
+        __m256i lo32, hi32;
+        top = _mm256_add_epi16(_mm256_maddubs_epi16(wx, _mm256_xor_si256(tt, _mm256_set1_epi8((char)0x80))),
+                               _mm256_and_si256(tt, lo));
+        bot = _mm256_add_epi16(_mm256_maddubs_epi16(wx, _mm256_xor_si256(tb, _mm256_set1_epi8((char)0x80))),
+                               _mm256_and_si256(tb, lo));
+        /* acc'' = top'' (256 - fy) + bot'' fy = acc - 32640 * 256 */
+        lo32 = _mm256_madd_epi16(_mm256_unpacklo_epi16(top, bot), _mm256_unpacklo_epi16(ny, fy));
+        hi32 = _mm256_madd_epi16(_mm256_unpackhi_epi16(top, bot), _mm256_unpackhi_epi16(ny, fy));
+        lo32 = _mm256_srli_epi32(_mm256_add_epi32(lo32, bias), 16);
+        hi32 = _mm256_srli_epi32(_mm256_add_epi32(hi32, bias), 16);
+        return _mm256_packs_epi32(lo32, hi32);
+    }
     tt = _mm256_xor_si256(tt, _mm256_set1_epi8((char)0x80));          /* p - 128 */
     tb = _mm256_xor_si256(tb, _mm256_set1_epi8((char)0x80));
     top = _mm256_maddubs_epi16(wx, tt);
     bot = _mm256_maddubs_epi16(wx, tb);
-    if (F == 7u) {
+    {
         const __m256i fy = _mm256_and_si256(dy, mask);
         bot = _mm256_xor_si256(_mm256_sub_epi16(bot, top), SET16(0x8000u)); /* D + 2^15 */
         bot = _mm256_sub_epi16(_mm256_mulhi_epu16(bot, _mm256_slli_epi16(fy, (int)(16 - F))),
                                _mm256_slli_epi16(fy, (int)(15 - F)));
         return _mm256_srli_epi16(
             _mm256_add_epi16(_mm256_add_epi16(top, SET16((1u << 14) + (1u << 6))), bot), (int)F);
-    } else {
-        const __m256i fy = _mm256_and_si256(dy, mask);
-        const __m256i ny = _mm256_sub_epi16(SET16(256), fy), bias = SET32((1 << 23) + (1 << 15));
-        __m256i lo, hi;
-        top = _mm256_add_epi16(top, _mm256_srai_epi16(_mm256_slli_epi16(tt, 8), 8)); /* + p00' */
-        bot = _mm256_add_epi16(bot, _mm256_srai_epi16(_mm256_slli_epi16(tb, 8), 8));
-        lo = _mm256_madd_epi16(_mm256_unpacklo_epi16(top, bot), _mm256_unpacklo_epi16(ny, fy));
-        hi = _mm256_madd_epi16(_mm256_unpackhi_epi16(top, bot), _mm256_unpackhi_epi16(ny, fy));
-        lo = _mm256_srli_epi32(_mm256_add_epi32(lo, bias), 16);
-        hi = _mm256_srli_epi32(_mm256_add_epi32(hi, bias), 16);
-        return _mm256_packs_epi32(lo, hi);
     }
 }
 
@@ -237,6 +243,19 @@ FXDI_INLINE int win_fetch(const uint8_t *src, size_t ss, const win_lims *wl, siz
         }
     }
     return 1;
+}
+
+/* The source rows below a window, four rows down (o + 4 ss, 16 bytes, inside
+ * the plane when o + ss < lim4): the next output rows read them, and the
+ * hardware prefetcher does not follow a dewarp's curved rows. With the
+ * source out of cache (interleaved with other work, as fxd-bench runs it)
+ * this took gray8 mesh F8 on case A from 3.89 to 3.59 ms on Zen 1. */
+FXDI_INLINE void src_prefetch(const uint8_t *src, size_t ss, const win_lims *wl, size_t o0, size_t o1)
+{
+    if (o0 + ss < wl->lim4)
+        _mm_prefetch((const char *)(src + o0 + 4u * ss), _MM_HINT_T0);
+    if (o1 + ss < wl->lim4)
+        _mm_prefetch((const char *)(src + o1 + 4u * ss), _MM_HINT_T0);
 }
 
 /* ---- Gather fetch ------------------------------------------------------------- */
@@ -348,6 +367,7 @@ FXDI_INLINE void c1_u16_16(const uint8_t *e, const uint8_t *src, size_t ss, cons
     const __m256i below = wrap ? _mm256_or_si256(_mm256_subs_epu16(cb, va), _mm256_subs_epu16(cb, vb))
                                : _mm256_setzero_si256();
     __m256i tt, tb;
+    src_prefetch(src, ss, wl, o0, o1);
     if (win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, 1, wrap, below)) {
         store_2x8(d, blend16(tt, tb, dx, dy, F), ORDER_SPLIT);
     } else {
@@ -477,6 +497,7 @@ FXDI_INLINE void c1_u24_16(const uint8_t *e, const uint8_t *src, size_t ss, cons
         k.o0 = (size_t)(by0 >> F) * ss + (bx0 >> F);
         k.o1 = (size_t)(by1 >> F) * ss + (bx1 >> F);
         c1_prep(&k, ss, F, 0);
+        src_prefetch(src, ss, wl, k.o0, k.o1);
         c1_run(&k, src, ss, wl, d, fill, F, 0);
     }
 }
@@ -557,6 +578,7 @@ FXDI_INLINE void cn_step(const uint8_t *e, const uint8_t *src, size_t ss, const 
     __m256i X, Y, dx, dy, tt, tb, r;
     size_t o0, o1;
     cn_decode(e, u24, nch, F, ss, &X, &Y, &o0, &o1, &dx, &dy);
+    src_prefetch(src, ss, wl, o0, o1);
     if (win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, nch, 0, dx)) {
         r = blend16(tt, tb, dx, dy, F);
     } else {
@@ -765,6 +787,49 @@ FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     }
 }
 
+/* The loop of the common case: the step inside one cell (S >= 16) and no
+ * clamp needed (c->inside). Positions b + a d from one broadcast and one
+ * vpmulld an axis, shifted logically (inside: top bit clear); the lanes'
+ * corners and their offsets in scalar code (the integer units are idle
+ * here, the vector ones are not), the same values as c1_prep's; the
+ * fields of c in locals (the stores to d may alias them). */
+FXDI_INLINE void mesh_c1_fast(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                              size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F)
+{
+    const win_lims wl = win_limits(ss, sw, sh, 1);
+    const __m256i kla = _mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11);
+    const uint32_t *const bxs = c->bx, *const dxs = c->dx, *const bys = c->by, *const dys = c->dy;
+    const unsigned s = c->s, h = c->h;
+    const __m128i hv = _mm_cvtsi32_si128((int)h);
+    const uint32_t i0 = c->i0, am = (1u << s) - 1u, end = x + n;
+    for (; x < end; x += 16, d += 16) {
+        const uint32_t k = (x >> s) - i0, a = x & am;
+        const uint32_t ddx = dxs[k], ddy = dys[k];
+        const uint32_t bx = bxs[k] + a * ddx, by = bys[k] + a * ddy;
+        /* corners: lane 0 from pixels 0 and 7, lane 1 from 8 and 15 */
+        const uint32_t cx0 = min32(bx >> h, (bx + 7u * ddx) >> h) >> F;
+        const uint32_t cx1 = min32((bx + 8u * ddx) >> h, (bx + 15u * ddx) >> h) >> F;
+        const uint32_t cy0 = min32(by >> h, (by + 7u * ddy) >> h) >> F;
+        const uint32_t cy1 = min32((by + 8u * ddy) >> h, (by + 15u * ddy) >> h) >> F;
+        const __m256i DX = SET32(ddx), DY = SET32(ddy);
+        const __m256i px = _mm256_add_epi32(SET32(bx), _mm256_mullo_epi32(kla, DX));
+        const __m256i py = _mm256_add_epi32(SET32(by), _mm256_mullo_epi32(kla, DY));
+        const __m256i cbx = _mm256_set_m128i(_mm_set1_epi32((int)(cx1 << F)), _mm_set1_epi32((int)(cx0 << F)));
+        const __m256i cby = _mm256_set_m128i(_mm_set1_epi32((int)(cy1 << F)), _mm_set1_epi32((int)(cy0 << F)));
+        c1_block kb;
+        kb.Xa = _mm256_srl_epi32(px, hv);
+        kb.Ya = _mm256_srl_epi32(py, hv);
+        kb.Xb = _mm256_srl_epi32(_mm256_add_epi32(px, _mm256_slli_epi32(DX, 2)), hv);
+        kb.Yb = _mm256_srl_epi32(_mm256_add_epi32(py, _mm256_slli_epi32(DY, 2)), hv);
+        kb.dx = _mm256_packs_epi32(_mm256_sub_epi32(kb.Xa, cbx), _mm256_sub_epi32(kb.Xb, cbx));
+        kb.dy = _mm256_packs_epi32(_mm256_sub_epi32(kb.Ya, cby), _mm256_sub_epi32(kb.Yb, cby));
+        kb.o0 = (size_t)cy0 * ss + cx0;
+        kb.o1 = (size_t)cy1 * ss + cx1;
+        src_prefetch(src, ss, &wl, kb.o0, kb.o1);
+        c1_run(&kb, src, ss, &wl, d, _mm256_setzero_si256(), F, 1);
+    }
+}
+
 /* 2P pixels of nch channels (P = 4 for two, 2 for three and four) from X,
  * Y: pixels in dwords 0..P-1 of each lane (lane 0 the first P).
  * mesh_cn_prep: corners, their offsets, the words' relative coordinates;
@@ -853,6 +918,7 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     cn_block k;
     for (; x < end; x += step, d += step * nch) {
         mesh_cn_gen(c, x, &l, kl, h, xmax, ymax, ss, &k, nch, F, bc);
+        src_prefetch(src, ss, &wl, k.o0, k.o1);
         mesh_cn_run(&k, src, ss, &wl, d, nch, F);
     }
 }
@@ -873,7 +939,13 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     default: MESH_LOOP(call, 8, stepbits); break;      \
     }
 
-#define MESH_C1(F, bc) mesh_c1_loop(c, x, n, src, ss, sw, sh, d, F, bc)
+#define MESH_C1(F, bc)                                          \
+    do {                                                        \
+        if ((bc) && c->inside)                                  \
+            mesh_c1_fast(c, x, n, src, ss, sw, sh, d, F);       \
+        else                                                    \
+            mesh_c1_loop(c, x, n, src, ss, sw, sh, d, F, bc);   \
+    } while (0)
 #define MESH_C2(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 2, F, bc)
 #define MESH_C3(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 3, F, bc)
 #define MESH_C4(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 4, F, bc)

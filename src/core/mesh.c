@@ -226,7 +226,6 @@ static void run_chunked(const mesh_row *m, fxd_map_plane *chunk, uint8_t *buf, u
 /* The fused path (remap_internal.h, "Mesh row kernels"): a kernel call
  * does at most FXDI_MESH_STRETCH pixels, whose cells' column stage is on
  * the stack (6 x FXDI_MESH_NCOL x 4 bytes, 6.4 KB; SIMD builds only). */
-#define FXDI_MESH_STRETCH 1024u
 #define FXDI_MESH_NCOL (FXDI_MESH_STRETCH / 4u + 2u + FXDI_MESH_PAD)
 
 /* The same through an architecture's vectorised column stage. */

@@ -188,31 +188,12 @@ static win_lims win_limits(size_t ss, uint32_t sw, uint32_t sh, unsigned nch)
     return w;
 }
 
-/*
- * tt, tb from three or four 16-byte rows at src + o0 (lane 0) and src + o1
- * (lane 1) when every word's x0 - bx <= R and y0 - by <= 1 (2); returns 0
- * (nothing read) otherwise. R = 14, 6, 3, 2 for nch 1, 2, 3, 4: the pair
- * (nch (x0 - bx) + ch, + nch) stays within the 16 bytes.
- */
-FXDI_INLINE int win_fetch(const uint8_t *src, size_t ss, const win_lims *wl, size_t o0, size_t o1,
-                          __m256i dx, __m256i dy, __m256i *tt, __m256i *tb, const unsigned F,
-                          const unsigned nch, const int has_extra, __m256i extra)
+/* The windows' loads and selections, once win_fetch (below) or a plan
+ * has decided that they apply: rows by .. by + 2, by + 3 with rows4. */
+FXDI_INLINE void win_load(const uint8_t *src, size_t ss, size_t o0, size_t o1, __m256i dx, __m256i dy,
+                          __m256i *tt, __m256i *tb, const unsigned F, const unsigned nch, const int rows4)
 {
-    const unsigned R = nch == 1u ? 14u : nch == 2u ? 6u : nch == 3u ? 3u : 2u;
-    const __m256i limx = SET16(((R + 1u) << F) - 1u);
-    __m256i bad = _mm256_or_si256(_mm256_subs_epu16(dx, limx), _mm256_subs_epu16(dy, SET16((2u << F) - 1u)));
     __m256i lx, ix;
-    int rows4 = 0;
-    if (has_extra) /* more reasons to refuse the windows (nonzero words) */
-        bad = _mm256_or_si256(bad, extra);
-    if (!(o0 < wl->lim3 && o1 < wl->lim3 && _mm256_testz_si256(bad, bad))) {
-        bad = _mm256_or_si256(_mm256_subs_epu16(dx, limx), _mm256_subs_epu16(dy, SET16((3u << F) - 1u)));
-        if (has_extra)
-            bad = _mm256_or_si256(bad, extra);
-        if (!(o0 < wl->lim4 && o1 < wl->lim4 && _mm256_testz_si256(bad, bad)))
-            return 0;
-        rows4 = 1;
-    }
     lx = _mm256_srli_epi16(dx, (int)F);
     /* pshufb index bytes (nch lx + ch, nch lx + nch + ch) */
     if (nch == 1u)
@@ -242,6 +223,33 @@ FXDI_INLINE int win_fetch(const uint8_t *src, size_t ss, const win_lims *wl, siz
             *tb = _mm256_blendv_epi8(_mm256_blendv_epi8(b, c, m1), e, m2);
         }
     }
+}
+
+/*
+ * tt, tb from three or four 16-byte rows at src + o0 (lane 0) and src + o1
+ * (lane 1) when every word's x0 - bx <= R and y0 - by <= 1 (2); returns 0
+ * (nothing read) otherwise. R = 14, 6, 3, 2 for nch 1, 2, 3, 4: the pair
+ * (nch (x0 - bx) + ch, + nch) stays within the 16 bytes.
+ */
+FXDI_INLINE int win_fetch(const uint8_t *src, size_t ss, const win_lims *wl, size_t o0, size_t o1,
+                          __m256i dx, __m256i dy, __m256i *tt, __m256i *tb, const unsigned F,
+                          const unsigned nch, const int has_extra, __m256i extra)
+{
+    const unsigned R = nch == 1u ? 14u : nch == 2u ? 6u : nch == 3u ? 3u : 2u;
+    const __m256i limx = SET16(((R + 1u) << F) - 1u);
+    __m256i bad = _mm256_or_si256(_mm256_subs_epu16(dx, limx), _mm256_subs_epu16(dy, SET16((2u << F) - 1u)));
+    int rows4 = 0;
+    if (has_extra) /* more reasons to refuse the windows (nonzero words) */
+        bad = _mm256_or_si256(bad, extra);
+    if (!(o0 < wl->lim3 && o1 < wl->lim3 && _mm256_testz_si256(bad, bad))) {
+        bad = _mm256_or_si256(_mm256_subs_epu16(dx, limx), _mm256_subs_epu16(dy, SET16((3u << F) - 1u)));
+        if (has_extra)
+            bad = _mm256_or_si256(bad, extra);
+        if (!(o0 < wl->lim4 && o1 < wl->lim4 && _mm256_testz_si256(bad, bad)))
+            return 0;
+        rows4 = 1;
+    }
+    win_load(src, ss, o0, o1, dx, dy, tt, tb, F, nch, rows4);
     return 1;
 }
 
@@ -830,6 +838,109 @@ FXDI_INLINE void mesh_c1_fast(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     }
 }
 
+/* One or two channels with S = the step (a step is one cell) and
+ * c->inside: a plan of the stretch first, eight steps a vector (lane j:
+ * step j, from the cells' b and d), then a lean loop over it. Per step the
+ * plan has the lanes' corners, from the ends of each lane of P pixels
+ * (P = 8 for one channel, 4 for two: pixels 0, P - 1 and P, 2P - 1; the
+ * positions are linear in a cell, so the ends bound it), their offsets,
+ * whether the windows take the step (x span <= R as win_fetch's, y span
+ * <= 1 for three rows or 2 for four, the rows inside the plane) and the
+ * lanes' bases with the corner taken off before the shift,
+ * q_L = b + L P d - (c_L << (F + h)) modulo 2^32 (the corner is a multiple
+ * of 2^h there), so (q_L + t d) >> h is the window's relative coordinate
+ * of the lane's pixel t. The loop then does positions, windows, blend and
+ * store (mesh_plan_loop); steps the windows refuse take the general code
+ * (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run). On case A (gray8
+ * mesh F = 8, source in cache) 3.55 -> 3.0 ms, its NV12 chroma plane
+ * 1.84 -> 1.43 ms. h is a constant in the loop: min(2s, 15 - F) is 8 (7
+ * for F = 8) with s = 4 and 6 with s = 3. */
+#define PLAN_STEPS (FXDI_MESH_STRETCH / 8u) /* steps of 8 pixels or more */
+
+typedef struct mesh_plan {
+    uint32_t qx0[PLAN_STEPS + 8], qx1[PLAN_STEPS + 8], qy0[PLAN_STEPS + 8], qy1[PLAN_STEPS + 8];
+    uint32_t o0[PLAN_STEPS + 8], o1[PLAN_STEPS + 8];
+    uint8_t fit[PLAN_STEPS / 8 + 1], fit3[PLAN_STEPS / 8 + 1];
+} mesh_plan;
+
+FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t k0, uint32_t steps, size_t ss,
+                                const win_lims *wl, mesh_plan *pl, const unsigned F, const unsigned nch)
+{
+    /* lanes of P = 8 pixels (one channel) or 4 (two); R as win_fetch's */
+    const unsigned lb = nch == 1u ? 3u : 2u;
+    const __m128i hv = _mm_cvtsi32_si128((int)c->h), fh = _mm_cvtsi32_si128((int)(F + c->h));
+    const __m256i ssv = SET32((uint32_t)ss), l3 = SET32((uint32_t)wl->lim3), l4 = SET32((uint32_t)wl->lim4);
+    const __m256i r14 = SET32(nch == 1u ? 14 : 6), r1 = SET32(1), r2 = SET32(2);
+    uint32_t j;
+    for (j = 0; j < steps; j += 8) {
+        const __m256i bx = LOADU(c->bx + k0 + j), dx = LOADU(c->dx + k0 + j);
+        const __m256i by = LOADU(c->by + k0 + j), dy = LOADU(c->dy + k0 + j);
+        const __m256i bx8 = _mm256_add_epi32(bx, _mm256_slli_epi32(dx, (int)lb)); /* b + P d */
+        const __m256i by8 = _mm256_add_epi32(by, _mm256_slli_epi32(dy, (int)lb));
+        const __m256i dx7 = _mm256_sub_epi32(_mm256_slli_epi32(dx, (int)lb), dx);   /* (P - 1) d */
+        const __m256i dy7 = _mm256_sub_epi32(_mm256_slli_epi32(dy, (int)lb), dy);
+        /* the ends of each lane, Q.F */
+        const __m256i xa = _mm256_srl_epi32(bx, hv), xb = _mm256_srl_epi32(_mm256_add_epi32(bx, dx7), hv);
+        const __m256i xc = _mm256_srl_epi32(bx8, hv), xd = _mm256_srl_epi32(_mm256_add_epi32(bx8, dx7), hv);
+        const __m256i ya = _mm256_srl_epi32(by, hv), yb = _mm256_srl_epi32(_mm256_add_epi32(by, dy7), hv);
+        const __m256i yc = _mm256_srl_epi32(by8, hv), yd = _mm256_srl_epi32(_mm256_add_epi32(by8, dy7), hv);
+        const __m256i cx0 = _mm256_srli_epi32(_mm256_min_epu32(xa, xb), (int)F);
+        const __m256i cx1 = _mm256_srli_epi32(_mm256_min_epu32(xc, xd), (int)F);
+        const __m256i cy0 = _mm256_srli_epi32(_mm256_min_epu32(ya, yb), (int)F);
+        const __m256i cy1 = _mm256_srli_epi32(_mm256_min_epu32(yc, yd), (int)F);
+        const __m256i sx = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xa, xb), (int)F), cx0),
+                                            _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xc, xd), (int)F), cx1));
+        const __m256i sy = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(ya, yb), (int)F), cy0),
+                                            _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(yc, yd), (int)F), cy1));
+        const __m256i o0 = _mm256_add_epi32(_mm256_mullo_epi32(cy0, ssv), _mm256_slli_epi32(cx0, (int)nch - 1));
+        const __m256i o1 = _mm256_add_epi32(_mm256_mullo_epi32(cy1, ssv), _mm256_slli_epi32(cx1, (int)nch - 1));
+        const __m256i omax = _mm256_max_epi32(o0, o1); /* offsets < 2^31 */
+        const __m256i far = _mm256_or_si256(_mm256_cmpgt_epi32(sx, r14), _mm256_cmpgt_epi32(sy, r2));
+        const __m256i in4 = _mm256_andnot_si256(far, _mm256_cmpgt_epi32(l4, omax));
+        const __m256i in3 = _mm256_andnot_si256(_mm256_cmpgt_epi32(sy, r1), _mm256_cmpgt_epi32(l3, omax));
+        _mm256_storeu_si256((__m256i *)(void *)(pl->qx0 + j), _mm256_sub_epi32(bx, _mm256_sll_epi32(cx0, fh)));
+        _mm256_storeu_si256((__m256i *)(void *)(pl->qx1 + j), _mm256_sub_epi32(bx8, _mm256_sll_epi32(cx1, fh)));
+        _mm256_storeu_si256((__m256i *)(void *)(pl->qy0 + j), _mm256_sub_epi32(by, _mm256_sll_epi32(cy0, fh)));
+        _mm256_storeu_si256((__m256i *)(void *)(pl->qy1 + j), _mm256_sub_epi32(by8, _mm256_sll_epi32(cy1, fh)));
+        _mm256_storeu_si256((__m256i *)(void *)(pl->o0 + j), o0);
+        _mm256_storeu_si256((__m256i *)(void *)(pl->o1 + j), o1);
+        pl->fit[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(in4));
+        pl->fit3[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(in4, in3)));
+    }
+}
+
+/* Bit j of a plan's step mask. */
+static inline unsigned plan_bit(const uint8_t *m, uint32_t j)
+{
+    return (m[j / 8u] >> (j & 7u)) & 1u;
+}
+
+/* Step j of a plan: d of both axes (ddx, ddy) broadcast, and the lanes'
+ * bases plus t d for t = 0..3 in each lane (before the shift). */
+FXDI_INLINE void plan_pos(const mesh_plan *pl, uint32_t j, uint32_t ddx, uint32_t ddy, __m256i *ax,
+                          __m256i *ay, __m256i *DX, __m256i *DY)
+{
+    const __m256i k03 = _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3);
+    const __m256i qx = _mm256_set_m128i(_mm_set1_epi32((int)pl->qx1[j]), _mm_set1_epi32((int)pl->qx0[j]));
+    const __m256i qy = _mm256_set_m128i(_mm_set1_epi32((int)pl->qy1[j]), _mm_set1_epi32((int)pl->qy0[j]));
+    *DX = SET32(ddx);
+    *DY = SET32(ddy);
+    *ax = _mm256_add_epi32(qx, _mm256_mullo_epi32(k03, *DX));
+    *ay = _mm256_add_epi32(qy, _mm256_mullo_epi32(k03, *DY));
+}
+
+/* Step j of a plan from the words' relative coordinates rx, ry: the
+ * prefetch, the windows the plan chose, the blend and the store. */
+FXDI_INLINE void plan_sample(const mesh_plan *pl, uint32_t j, const uint8_t *src, size_t ss,
+                             const win_lims *wl, __m256i rx, __m256i ry, uint8_t *d, const unsigned F,
+                             const unsigned nch)
+{
+    __m256i tt, tb;
+    src_prefetch(src, ss, wl, pl->o0[j], pl->o1[j]);
+    win_load(src, ss, pl->o0[j], pl->o1[j], rx, ry, &tt, &tb, F, nch, !plan_bit(pl->fit3, j));
+    store_2x8(d, blend16(tt, tb, rx, ry, F), ORDER_NATURAL);
+}
+
 /* 2P pixels of nch channels (P = 4 for two, 2 for three and four) from X,
  * Y: pixels in dwords 0..P-1 of each lane (lane 0 the first P).
  * mesh_cn_prep: corners, their offsets, the words' relative coordinates;
@@ -923,6 +1034,55 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     }
 }
 
+/* The plan's loop (see mesh_plan_make): one channel with S = 16, two with
+ * S = 8; the words of two channels as mesh_cn_prep makes them. */
+FXDI_INLINE void mesh_plan_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
+                                size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F,
+                                const unsigned nch)
+{
+    const unsigned s = nch == 1u ? 4u : 3u, step = 1u << s;
+    /* h = min(2s, 15 - F): 8 (7 for F = 8) with s = 4, 6 with s = 3 */
+    const int H = nch == 1u ? (F <= 7u ? 8 : 7) : 6;
+    const win_lims wl = win_limits(ss, sw, sh, nch);
+    const __m256i rep = mesh_cn_rep(2), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
+    const __m128i hv = _mm_cvtsi32_si128((int)c->h);
+    const uint32_t *const dxs = c->dx, *const dys = c->dy;
+    const uint32_t k0 = (x >> s) - c->i0, steps = n >> s;
+    mesh_plan pl;
+    uint32_t j;
+    mesh_plan_make(c, k0, steps, ss, &wl, &pl, F, nch);
+    for (j = 0; j < steps; j++, x += step, d += 16) {
+        if (__builtin_expect(plan_bit(pl.fit, j), 1)) {
+            __m256i ax, ay, DX, DY, p;
+            plan_pos(&pl, j, dxs[k0 + j], dys[k0 + j], &ax, &ay, &DX, &DY);
+            if (nch == 1u) {
+                plan_sample(&pl, j, src, ss, &wl,
+                            _mm256_packs_epi32(_mm256_srli_epi32(ax, H),
+                                               _mm256_srli_epi32(_mm256_add_epi32(ax, _mm256_slli_epi32(DX, 2)), H)),
+                            _mm256_packs_epi32(_mm256_srli_epi32(ay, H),
+                                               _mm256_srli_epi32(_mm256_add_epi32(ay, _mm256_slli_epi32(DY, 2)), H)),
+                            d, F, 1);
+            } else {
+                p = _mm256_packs_epi32(_mm256_srli_epi32(ax, H), _mm256_srli_epi32(ay, H));
+                plan_sample(&pl, j, src, ss, &wl, _mm256_shuffle_epi8(p, rep), _mm256_shuffle_epi8(p, rep8), d, F, 2);
+            }
+        } else if (nch == 1u) {
+            const mesh_lanes la = mesh_lanes_of(_mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11), 4);
+            const mesh_lanes lb = mesh_lanes_of(_mm256_setr_epi32(4, 5, 6, 7, 12, 13, 14, 15), 4);
+            c1_block kb;
+            mesh_c1_gen(c, x, &la, &lb, _mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11), hv, SET32(c->xmax),
+                        SET32(c->ymax), ss, &kb, F, 1);
+            c1_run(&kb, src, ss, &wl, d, _mm256_setzero_si256(), F, 1);
+        } else {
+            const __m256i kl = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            const mesh_lanes l = mesh_lanes_of(kl, 3);
+            cn_block kb;
+            mesh_cn_gen(c, x, &l, kl, hv, SET32(c->xmax), SET32(c->ymax), ss, &kb, 2, F, 1);
+            mesh_cn_run(&kb, src, ss, &wl, d, 2, F);
+        }
+    }
+}
+
 /* bc: the step lies in one cell (S >= step), b and d broadcast */
 #define MESH_LOOP(call, F, stepbits)      \
     do {                                  \
@@ -941,12 +1101,20 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
 
 #define MESH_C1(F, bc)                                          \
     do {                                                        \
-        if ((bc) && c->inside)                                  \
+        if ((bc) && c->inside && c->s == 4u)                    \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 1);  \
+        else if ((bc) && c->inside)                             \
             mesh_c1_fast(c, x, n, src, ss, sw, sh, d, F);       \
         else                                                    \
             mesh_c1_loop(c, x, n, src, ss, sw, sh, d, F, bc);   \
     } while (0)
-#define MESH_C2(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 2, F, bc)
+#define MESH_C2(F, bc)                                           \
+    do {                                                         \
+        if ((bc) && c->inside && c->s == 3u)                     \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 2);   \
+        else                                                     \
+            mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 2, F, bc); \
+    } while (0)
 #define MESH_C3(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 3, F, bc)
 #define MESH_C4(F, bc) mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 4, F, bc)
 

@@ -136,6 +136,8 @@ FXDI_DECLARE_KERNELS(neon);
  * may skip it; the values b + a d then have their top bit clear and a
  * logical shift gives pos. */
 #define FXDI_MESH_PAD 8u
+/* The most pixels a mesh kernel call does (n <= FXDI_MESH_STRETCH). */
+#define FXDI_MESH_STRETCH 1024u
 
 typedef struct fxdi_mesh_cols {
     const uint32_t *bx, *dx, *by, *dy; /* per cell, from cell i0 */

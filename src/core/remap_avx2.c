@@ -912,7 +912,7 @@ FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t k0, uint32_t s
 /* Bit j of a plan's step mask. */
 static inline unsigned plan_bit(const uint8_t *m, uint32_t j)
 {
-    return (m[j / 8u] >> (j & 7u)) & 1u;
+    return ((unsigned)m[j / 8u] >> (j & 7u)) & 1u;
 }
 
 /* Step j of a plan: d of both axes (ddx, ddy) broadcast, and the lanes'

@@ -269,27 +269,6 @@ static void mesh_cols(const mesh_row *m, uint32_t i0, uint32_t nc, uint32_t *col
         bx[k] = dx[k] = by[k] = dy[k] = 0;
 }
 
-/* Whether no position of cells 0 .. nc - 1 needs the clamp: a cell's
- * positions are linear in a, so its ends a = 0 and a = S - 1 decide; the
- * kernels' pos is b + a d shifted arithmetically (remap_internal.h), here
- * the sign bit is tested first and the shift is logical. */
-static unsigned cols_inside(const uint32_t *col, uint32_t nc, const mesh_row *m)
-{
-    const uint32_t *bx = col, *dx = col + FXDI_MESH_NCOL, *by = dx + FXDI_MESH_NCOL,
-                   *dy = by + FXDI_MESH_NCOL;
-    const uint32_t last = (1u << m->s) - 1u;
-    const unsigned h = m->h;
-    uint32_t k;
-    for (k = 0; k < nc; k++) {
-        const uint32_t x0 = bx[k], x1 = bx[k] + last * dx[k];
-        const uint32_t y0 = by[k], y1 = by[k] + last * dy[k];
-        if (((x0 | x1 | y0 | y1) & 0x80000000u) != 0u || (x0 >> h) > m->xmax ||
-            (x1 >> h) > m->xmax || (y0 >> h) > m->ymax || (y1 >> h) > m->ymax)
-            return 0;
-    }
-    return 1;
-}
-
 /* Pixels [x0, x1) of the row: the leading pixels up to a multiple of the
  * kernel's step and the trailing ones past the last multiple take the
  * chunked path, the rest the kernel, FXDI_MESH_STRETCH pixels a call. */
@@ -323,7 +302,6 @@ static void run_fused(const mesh_row *m, fxdi_mesh_fn fn, uint32_t step, fxdi_me
             mesh_cols_simd(m, cfn, i0, nc, col);
         else
             mesh_cols(m, i0, nc, col);
-        c.inside = cols_inside(col, nc, m);
         fn(&c, a, n, src, ss, chunk->src_width, chunk->src_height, d + (size_t)a * nch);
         a += n;
     }

@@ -795,117 +795,111 @@ FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
     }
 }
 
-/* The loop of the common case: the step inside one cell (S >= 16) and no
- * clamp needed (c->inside). Positions b + a d from one broadcast and one
- * vpmulld an axis, shifted logically (inside: top bit clear); the lanes'
- * corners and their offsets in scalar code (the integer units are idle
- * here, the vector ones are not), the same values as c1_prep's; the
- * fields of c in locals (the stores to d may alias them). */
-FXDI_INLINE void mesh_c1_fast(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
-                              size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F)
-{
-    const win_lims wl = win_limits(ss, sw, sh, 1);
-    const __m256i kla = _mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11);
-    const uint32_t *const bxs = c->bx, *const dxs = c->dx, *const bys = c->by, *const dys = c->dy;
-    const unsigned s = c->s, h = c->h;
-    const __m128i hv = _mm_cvtsi32_si128((int)h);
-    const uint32_t i0 = c->i0, am = (1u << s) - 1u, end = x + n;
-    for (; x < end; x += 16, d += 16) {
-        const uint32_t k = (x >> s) - i0, a = x & am;
-        const uint32_t ddx = dxs[k], ddy = dys[k];
-        const uint32_t bx = bxs[k] + a * ddx, by = bys[k] + a * ddy;
-        /* corners: lane 0 from pixels 0 and 7, lane 1 from 8 and 15 */
-        const uint32_t cx0 = min32(bx >> h, (bx + 7u * ddx) >> h) >> F;
-        const uint32_t cx1 = min32((bx + 8u * ddx) >> h, (bx + 15u * ddx) >> h) >> F;
-        const uint32_t cy0 = min32(by >> h, (by + 7u * ddy) >> h) >> F;
-        const uint32_t cy1 = min32((by + 8u * ddy) >> h, (by + 15u * ddy) >> h) >> F;
-        const __m256i DX = SET32(ddx), DY = SET32(ddy);
-        const __m256i px = _mm256_add_epi32(SET32(bx), _mm256_mullo_epi32(kla, DX));
-        const __m256i py = _mm256_add_epi32(SET32(by), _mm256_mullo_epi32(kla, DY));
-        const __m256i cbx = _mm256_set_m128i(_mm_set1_epi32((int)(cx1 << F)), _mm_set1_epi32((int)(cx0 << F)));
-        const __m256i cby = _mm256_set_m128i(_mm_set1_epi32((int)(cy1 << F)), _mm_set1_epi32((int)(cy0 << F)));
-        c1_block kb;
-        kb.Xa = _mm256_srl_epi32(px, hv);
-        kb.Ya = _mm256_srl_epi32(py, hv);
-        kb.Xb = _mm256_srl_epi32(_mm256_add_epi32(px, _mm256_slli_epi32(DX, 2)), hv);
-        kb.Yb = _mm256_srl_epi32(_mm256_add_epi32(py, _mm256_slli_epi32(DY, 2)), hv);
-        kb.dx = _mm256_packs_epi32(_mm256_sub_epi32(kb.Xa, cbx), _mm256_sub_epi32(kb.Xb, cbx));
-        kb.dy = _mm256_packs_epi32(_mm256_sub_epi32(kb.Ya, cby), _mm256_sub_epi32(kb.Yb, cby));
-        kb.o0 = (size_t)cy0 * ss + cx0;
-        kb.o1 = (size_t)cy1 * ss + cx1;
-        src_prefetch(src, ss, &wl, kb.o0, kb.o1);
-        c1_run(&kb, src, ss, &wl, d, _mm256_setzero_si256(), F, 1);
-    }
-}
-
-/* One or two channels with S = the step (a step is one cell) and
- * c->inside: a plan of the stretch first, eight steps a vector (lane j:
- * step j, from the cells' b and d), then a lean loop over it. Per step the
- * plan has the lanes' corners, from the ends of each lane of P pixels
- * (P = 8 for one channel, 4 for two: pixels 0, P - 1 and P, 2P - 1; the
- * positions are linear in a cell, so the ends bound it), their offsets,
- * whether the windows take the step (x span <= R as win_fetch's, y span
- * <= 1 for three rows or 2 for four, the rows inside the plane) and the
- * lanes' bases with the corner taken off before the shift,
- * q_L = b + L P d - (c_L << (F + h)) modulo 2^32 (the corner is a multiple
- * of 2^h there), so (q_L + t d) >> h is the window's relative coordinate
- * of the lane's pixel t. The loop then does positions, windows, blend and
- * store (mesh_plan_loop); steps the windows refuse take the general code
- * (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run). On case A (gray8
- * mesh F = 8, source in cache) 3.55 -> 3.0 ms, its NV12 chroma plane
- * 1.84 -> 1.43 ms. h is a constant in the loop: min(2s, 15 - F) is 8 (7
- * for F = 8) with s = 4 and 6 with s = 3. */
+/* One or two channels, the step inside one cell (S >= 16, S >= 8): a plan
+ * of the stretch first, eight steps a vector (lane j: step j, from the
+ * cells' b and d: b + a d at the step's first pixel), then a lean loop over
+ * it. Per step the plan has d, the lanes' corners, from the ends of each
+ * lane of P pixels (P = 8 for one channel, 4 for two: pixels 0, P - 1 and
+ * P, 2P - 1; the positions are linear in a cell, so the ends bound the
+ * lane), their offsets, whether the plan's path takes the step (no
+ * position needs the clamp: the ends' b + a d, unsigned, at most
+ * min(2^31 - 1, (max << h) + 2^h - 1) on both axes; x span <= R as
+ * win_fetch's; y span <= 1 for three window rows, 2 for four; the rows
+ * inside the plane), and the lanes' bases with the corner taken off before
+ * the shift, q_L = b + L P d - (c_L << (F + h)) modulo 2^32 (the corner is
+ * a multiple of 2^h there), so (q_L + t d) >> h is the window's relative
+ * coordinate of the lane's pixel t. The loop (mesh_plan_loop) then does
+ * positions (no clamp, a logical shift: b + a d has its top bit clear),
+ * windows, blend and store; the steps it does not take go through the
+ * general code (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run). On
+ * case A (gray8 mesh F = 8, s = 4, source in cache) 3.93 -> 3.0 ms, its
+ * NV12 chroma plane (s = 3) 1.84 -> 1.43 ms. With a step a cell (s = 4,
+ * s = 3) h is a constant: min(2s, 15 - F) is 8 (7 for F = 8) and 6. */
 #define PLAN_STEPS (FXDI_MESH_STRETCH / 8u) /* steps of 8 pixels or more */
 
 typedef struct mesh_plan {
     uint32_t qx0[PLAN_STEPS + 8], qx1[PLAN_STEPS + 8], qy0[PLAN_STEPS + 8], qy1[PLAN_STEPS + 8];
-    uint32_t o0[PLAN_STEPS + 8], o1[PLAN_STEPS + 8];
+    uint32_t o0[PLAN_STEPS + 8], o1[PLAN_STEPS + 8], dx[PLAN_STEPS + 8], dy[PLAN_STEPS + 8];
     uint8_t fit[PLAN_STEPS / 8 + 1], fit3[PLAN_STEPS / 8 + 1];
 } mesh_plan;
 
-FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t k0, uint32_t steps, size_t ss,
-                                const win_lims *wl, mesh_plan *pl, const unsigned F, const unsigned nch)
+/* Whether every one of four values (unsigned) is at most t. */
+FXDI_INLINE __m256i plan_le4(__m256i a, __m256i b, __m256i c, __m256i d, __m256i t)
+{
+    const __m256i m = _mm256_max_epu32(_mm256_max_epu32(a, b), _mm256_max_epu32(c, d));
+    return _mm256_cmpeq_epi32(_mm256_min_epu32(m, t), m);
+}
+
+/* The plan of `steps` steps from pixel x (a multiple of the step, 16 or 8
+ * pixels: nch 1 or 2); one_cell: s is the step's bits, so step j is cell
+ * j from x's and a = 0. */
+FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t x, uint32_t steps, size_t ss,
+                                const win_lims *wl, mesh_plan *pl, const unsigned F, const unsigned nch,
+                                const int one_cell)
 {
     /* lanes of P = 8 pixels (one channel) or 4 (two); R as win_fetch's */
-    const unsigned lb = nch == 1u ? 3u : 2u;
-    const __m128i hv = _mm_cvtsi32_si128((int)c->h), fh = _mm_cvtsi32_si128((int)(F + c->h));
+    const unsigned lb = nch == 1u ? 3u : 2u, sb = nch == 1u ? 4u : 3u, s = c->s, h = c->h;
+    const __m128i hv = _mm_cvtsi32_si128((int)h), fh = _mm_cvtsi32_si128((int)(F + h));
+    const __m128i sv = _mm_cvtsi32_si128((int)s);
     const __m256i ssv = SET32((uint32_t)ss), l3 = SET32((uint32_t)wl->lim3), l4 = SET32((uint32_t)wl->lim4);
     const __m256i r14 = SET32(nch == 1u ? 14 : 6), r1 = SET32(1), r2 = SET32(2);
+    const uint64_t tx = ((uint64_t)c->xmax << h) + (1u << h) - 1u, ty = ((uint64_t)c->ymax << h) + (1u << h) - 1u;
+    const __m256i limx = SET32(tx < 0x7FFFFFFFu ? (uint32_t)tx : 0x7FFFFFFFu);
+    const __m256i limy = SET32(ty < 0x7FFFFFFFu ? (uint32_t)ty : 0x7FFFFFFFu);
+    const __m256i qstep = _mm256_slli_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), (int)sb);
     uint32_t j;
     for (j = 0; j < steps; j += 8) {
-        const __m256i bx = LOADU(c->bx + k0 + j), dx = LOADU(c->dx + k0 + j);
-        const __m256i by = LOADU(c->by + k0 + j), dy = LOADU(c->dy + k0 + j);
-        const __m256i bx8 = _mm256_add_epi32(bx, _mm256_slli_epi32(dx, (int)lb)); /* b + P d */
-        const __m256i by8 = _mm256_add_epi32(by, _mm256_slli_epi32(dy, (int)lb));
-        const __m256i dx7 = _mm256_sub_epi32(_mm256_slli_epi32(dx, (int)lb), dx);   /* (P - 1) d */
-        const __m256i dy7 = _mm256_sub_epi32(_mm256_slli_epi32(dy, (int)lb), dy);
-        /* the ends of each lane, Q.F */
-        const __m256i xa = _mm256_srl_epi32(bx, hv), xb = _mm256_srl_epi32(_mm256_add_epi32(bx, dx7), hv);
-        const __m256i xc = _mm256_srl_epi32(bx8, hv), xd = _mm256_srl_epi32(_mm256_add_epi32(bx8, dx7), hv);
-        const __m256i ya = _mm256_srl_epi32(by, hv), yb = _mm256_srl_epi32(_mm256_add_epi32(by, dy7), hv);
-        const __m256i yc = _mm256_srl_epi32(by8, hv), yd = _mm256_srl_epi32(_mm256_add_epi32(by8, dy7), hv);
-        const __m256i cx0 = _mm256_srli_epi32(_mm256_min_epu32(xa, xb), (int)F);
-        const __m256i cx1 = _mm256_srli_epi32(_mm256_min_epu32(xc, xd), (int)F);
-        const __m256i cy0 = _mm256_srli_epi32(_mm256_min_epu32(ya, yb), (int)F);
-        const __m256i cy1 = _mm256_srli_epi32(_mm256_min_epu32(yc, yd), (int)F);
-        const __m256i sx = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xa, xb), (int)F), cx0),
-                                            _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xc, xd), (int)F), cx1));
-        const __m256i sy = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(ya, yb), (int)F), cy0),
-                                            _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(yc, yd), (int)F), cy1));
-        const __m256i o0 = _mm256_add_epi32(_mm256_mullo_epi32(cy0, ssv), _mm256_slli_epi32(cx0, (int)nch - 1));
-        const __m256i o1 = _mm256_add_epi32(_mm256_mullo_epi32(cy1, ssv), _mm256_slli_epi32(cx1, (int)nch - 1));
-        const __m256i omax = _mm256_max_epi32(o0, o1); /* offsets < 2^31 */
-        const __m256i far = _mm256_or_si256(_mm256_cmpgt_epi32(sx, r14), _mm256_cmpgt_epi32(sy, r2));
-        const __m256i in4 = _mm256_andnot_si256(far, _mm256_cmpgt_epi32(l4, omax));
-        const __m256i in3 = _mm256_andnot_si256(_mm256_cmpgt_epi32(sy, r1), _mm256_cmpgt_epi32(l3, omax));
-        _mm256_storeu_si256((__m256i *)(void *)(pl->qx0 + j), _mm256_sub_epi32(bx, _mm256_sll_epi32(cx0, fh)));
-        _mm256_storeu_si256((__m256i *)(void *)(pl->qx1 + j), _mm256_sub_epi32(bx8, _mm256_sll_epi32(cx1, fh)));
-        _mm256_storeu_si256((__m256i *)(void *)(pl->qy0 + j), _mm256_sub_epi32(by, _mm256_sll_epi32(cy0, fh)));
-        _mm256_storeu_si256((__m256i *)(void *)(pl->qy1 + j), _mm256_sub_epi32(by8, _mm256_sll_epi32(cy1, fh)));
-        _mm256_storeu_si256((__m256i *)(void *)(pl->o0 + j), o0);
-        _mm256_storeu_si256((__m256i *)(void *)(pl->o1 + j), o1);
-        pl->fit[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(in4));
-        pl->fit3[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(in4, in3)));
+        const uint32_t xj = x + (j << sb), kf = (xj >> s) - c->i0;
+        __m256i bx = LOADU(c->bx + kf), dx = LOADU(c->dx + kf);
+        __m256i by = LOADU(c->by + kf), dy = LOADU(c->dy + kf);
+        if (!one_cell) { /* steps j .. j + 7 lie in cells kf .. kf + 4 */
+            const __m256i xs = _mm256_add_epi32(SET32(xj), qstep);
+            const __m256i idx = _mm256_sub_epi32(_mm256_srl_epi32(xs, sv), SET32(xj >> s));
+            const __m256i av = _mm256_and_si256(xs, SET32((1u << s) - 1u));
+            dx = _mm256_permutevar8x32_epi32(dx, idx);
+            dy = _mm256_permutevar8x32_epi32(dy, idx);
+            bx = _mm256_add_epi32(_mm256_permutevar8x32_epi32(bx, idx), _mm256_mullo_epi32(av, dx));
+            by = _mm256_add_epi32(_mm256_permutevar8x32_epi32(by, idx), _mm256_mullo_epi32(av, dy));
+        }
+        {
+            const __m256i bx8 = _mm256_add_epi32(bx, _mm256_slli_epi32(dx, (int)lb)); /* b + P d */
+            const __m256i by8 = _mm256_add_epi32(by, _mm256_slli_epi32(dy, (int)lb));
+            const __m256i dx7 = _mm256_sub_epi32(_mm256_slli_epi32(dx, (int)lb), dx);   /* (P - 1) d */
+            const __m256i dy7 = _mm256_sub_epi32(_mm256_slli_epi32(dy, (int)lb), dy);
+            const __m256i ex = _mm256_add_epi32(bx, dx7), fx = _mm256_add_epi32(bx8, dx7);
+            const __m256i ey = _mm256_add_epi32(by, dy7), fy = _mm256_add_epi32(by8, dy7);
+            /* no clamp needed on either axis */
+            const __m256i inr = _mm256_and_si256(plan_le4(bx, ex, bx8, fx, limx), plan_le4(by, ey, by8, fy, limy));
+            /* the ends of each lane, Q.F */
+            const __m256i xa = _mm256_srl_epi32(bx, hv), xb = _mm256_srl_epi32(ex, hv);
+            const __m256i xc = _mm256_srl_epi32(bx8, hv), xd = _mm256_srl_epi32(fx, hv);
+            const __m256i ya = _mm256_srl_epi32(by, hv), yb = _mm256_srl_epi32(ey, hv);
+            const __m256i yc = _mm256_srl_epi32(by8, hv), yd = _mm256_srl_epi32(fy, hv);
+            const __m256i cx0 = _mm256_srli_epi32(_mm256_min_epu32(xa, xb), (int)F);
+            const __m256i cx1 = _mm256_srli_epi32(_mm256_min_epu32(xc, xd), (int)F);
+            const __m256i cy0 = _mm256_srli_epi32(_mm256_min_epu32(ya, yb), (int)F);
+            const __m256i cy1 = _mm256_srli_epi32(_mm256_min_epu32(yc, yd), (int)F);
+            const __m256i sx = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xa, xb), (int)F), cx0),
+                                                _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xc, xd), (int)F), cx1));
+            const __m256i sy = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(ya, yb), (int)F), cy0),
+                                                _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(yc, yd), (int)F), cy1));
+            const __m256i o0 = _mm256_add_epi32(_mm256_mullo_epi32(cy0, ssv), _mm256_slli_epi32(cx0, (int)nch - 1));
+            const __m256i o1 = _mm256_add_epi32(_mm256_mullo_epi32(cy1, ssv), _mm256_slli_epi32(cx1, (int)nch - 1));
+            const __m256i omax = _mm256_max_epi32(o0, o1); /* offsets < 2^31 when inr */
+            const __m256i far = _mm256_or_si256(_mm256_cmpgt_epi32(sx, r14), _mm256_cmpgt_epi32(sy, r2));
+            const __m256i in4 = _mm256_and_si256(inr, _mm256_andnot_si256(far, _mm256_cmpgt_epi32(l4, omax)));
+            const __m256i in3 = _mm256_andnot_si256(_mm256_cmpgt_epi32(sy, r1), _mm256_cmpgt_epi32(l3, omax));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qx0 + j), _mm256_sub_epi32(bx, _mm256_sll_epi32(cx0, fh)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qx1 + j), _mm256_sub_epi32(bx8, _mm256_sll_epi32(cx1, fh)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qy0 + j), _mm256_sub_epi32(by, _mm256_sll_epi32(cy0, fh)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qy1 + j), _mm256_sub_epi32(by8, _mm256_sll_epi32(cy1, fh)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->o0 + j), o0);
+            _mm256_storeu_si256((__m256i *)(void *)(pl->o1 + j), o1);
+            _mm256_storeu_si256((__m256i *)(void *)(pl->dx + j), dx);
+            _mm256_storeu_si256((__m256i *)(void *)(pl->dy + j), dy);
+            pl->fit[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(in4));
+            pl->fit3[j / 8u] = (uint8_t)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_and_si256(in4, in3)));
+        }
     }
 }
 
@@ -1038,49 +1032,48 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
  * S = 8; the words of two channels as mesh_cn_prep makes them. */
 FXDI_INLINE void mesh_plan_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
                                 size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F,
-                                const unsigned nch)
+                                const unsigned nch, const int one_cell)
 {
-    const unsigned s = nch == 1u ? 4u : 3u, step = 1u << s;
-    /* h = min(2s, 15 - F): 8 (7 for F = 8) with s = 4, 6 with s = 3 */
+    const unsigned sb = nch == 1u ? 4u : 3u, step = 1u << sb;
+    /* one_cell: h = min(2s, 15 - F) is 8 (7 for F = 8) with s = 4, 6 with s = 3 */
     const int H = nch == 1u ? (F <= 7u ? 8 : 7) : 6;
     const win_lims wl = win_limits(ss, sw, sh, nch);
     const __m256i rep = mesh_cn_rep(2), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
     const __m128i hv = _mm_cvtsi32_si128((int)c->h);
-    const uint32_t *const dxs = c->dx, *const dys = c->dy;
-    const uint32_t k0 = (x >> s) - c->i0, steps = n >> s;
+    const uint32_t steps = n >> sb;
     mesh_plan pl;
     uint32_t j;
-    mesh_plan_make(c, k0, steps, ss, &wl, &pl, F, nch);
+    mesh_plan_make(c, x, steps, ss, &wl, &pl, F, nch, one_cell);
+#define PLAN_SHIFT(v) (one_cell ? _mm256_srli_epi32(v, H) : _mm256_srl_epi32(v, hv))
     for (j = 0; j < steps; j++, x += step, d += 16) {
         if (__builtin_expect(plan_bit(pl.fit, j), 1)) {
             __m256i ax, ay, DX, DY, p;
-            plan_pos(&pl, j, dxs[k0 + j], dys[k0 + j], &ax, &ay, &DX, &DY);
+            plan_pos(&pl, j, pl.dx[j], pl.dy[j], &ax, &ay, &DX, &DY);
             if (nch == 1u) {
                 plan_sample(&pl, j, src, ss, &wl,
-                            _mm256_packs_epi32(_mm256_srli_epi32(ax, H),
-                                               _mm256_srli_epi32(_mm256_add_epi32(ax, _mm256_slli_epi32(DX, 2)), H)),
-                            _mm256_packs_epi32(_mm256_srli_epi32(ay, H),
-                                               _mm256_srli_epi32(_mm256_add_epi32(ay, _mm256_slli_epi32(DY, 2)), H)),
+                            _mm256_packs_epi32(PLAN_SHIFT(ax), PLAN_SHIFT(_mm256_add_epi32(ax, _mm256_slli_epi32(DX, 2)))),
+                            _mm256_packs_epi32(PLAN_SHIFT(ay), PLAN_SHIFT(_mm256_add_epi32(ay, _mm256_slli_epi32(DY, 2)))),
                             d, F, 1);
             } else {
-                p = _mm256_packs_epi32(_mm256_srli_epi32(ax, H), _mm256_srli_epi32(ay, H));
+                p = _mm256_packs_epi32(PLAN_SHIFT(ax), PLAN_SHIFT(ay));
                 plan_sample(&pl, j, src, ss, &wl, _mm256_shuffle_epi8(p, rep), _mm256_shuffle_epi8(p, rep8), d, F, 2);
             }
         } else if (nch == 1u) {
-            const mesh_lanes la = mesh_lanes_of(_mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11), 4);
-            const mesh_lanes lb = mesh_lanes_of(_mm256_setr_epi32(4, 5, 6, 7, 12, 13, 14, 15), 4);
+            const mesh_lanes la = mesh_lanes_of(_mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11), c->s);
+            const mesh_lanes lb = mesh_lanes_of(_mm256_setr_epi32(4, 5, 6, 7, 12, 13, 14, 15), c->s);
             c1_block kb;
             mesh_c1_gen(c, x, &la, &lb, _mm256_setr_epi32(0, 1, 2, 3, 8, 9, 10, 11), hv, SET32(c->xmax),
                         SET32(c->ymax), ss, &kb, F, 1);
             c1_run(&kb, src, ss, &wl, d, _mm256_setzero_si256(), F, 1);
         } else {
             const __m256i kl = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-            const mesh_lanes l = mesh_lanes_of(kl, 3);
+            const mesh_lanes l = mesh_lanes_of(kl, c->s);
             cn_block kb;
             mesh_cn_gen(c, x, &l, kl, hv, SET32(c->xmax), SET32(c->ymax), ss, &kb, 2, F, 1);
             mesh_cn_run(&kb, src, ss, &wl, d, 2, F);
         }
     }
+#undef PLAN_SHIFT
 }
 
 /* bc: the step lies in one cell (S >= step), b and d broadcast */
@@ -1101,17 +1094,19 @@ FXDI_INLINE void mesh_plan_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n,
 
 #define MESH_C1(F, bc)                                          \
     do {                                                        \
-        if ((bc) && c->inside && c->s == 4u)                    \
-            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 1);  \
-        else if ((bc) && c->inside)                             \
-            mesh_c1_fast(c, x, n, src, ss, sw, sh, d, F);       \
+        if ((bc) && c->s == 4u)                                 \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 1, 1); \
+        else if (bc)                                            \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 1, 0); \
         else                                                    \
             mesh_c1_loop(c, x, n, src, ss, sw, sh, d, F, bc);   \
     } while (0)
 #define MESH_C2(F, bc)                                           \
     do {                                                         \
-        if ((bc) && c->inside && c->s == 3u)                     \
-            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 2);   \
+        if ((bc) && c->s == 3u)                                  \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 2, 1); \
+        else if (bc)                                             \
+            mesh_plan_loop(c, x, n, src, ss, sw, sh, d, F, 2, 0); \
         else                                                     \
             mesh_cn_loop(c, x, n, src, ss, sw, sh, d, 2, F, bc); \
     } while (0)

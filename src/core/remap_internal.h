@@ -130,11 +130,7 @@ FXDI_DECLARE_KERNELS(neon);
  * the source plane (sw x sh, pitch ss; the same limits as the row kernels:
  * sw, sh >= 2, sw * nch <= ss <= FXDI_SIMD_MAX_STRIDE) and b, d at k = 0 ..
  * ((x + n - 1) >> s) - i0 + FXDI_MESH_PAD - 1 (vector loads past the
- * stretch's last cell read the padding). Bit-exact with the scalar path.
- * `inside` (mesh.c) says the clamp changes no pixel of the stretch's cells
- * (both axes, both ends of every cell: b + a d is linear in a), so a kernel
- * may skip it; the values b + a d then have their top bit clear and a
- * logical shift gives pos. */
+ * stretch's last cell read the padding). Bit-exact with the scalar path. */
 #define FXDI_MESH_PAD 8u
 /* The most pixels a mesh kernel call does (n <= FXDI_MESH_STRETCH). */
 #define FXDI_MESH_STRETCH 1024u
@@ -144,7 +140,6 @@ typedef struct fxdi_mesh_cols {
     uint32_t i0;                       /* the first cell */
     uint32_t xmax, ymax;               /* largest positions, Q.F */
     unsigned s, h, F;                  /* step bits, row accumulator extra bits, fraction bits */
-    unsigned inside;                   /* 1: every pos of the cells is in [0, max] unclamped */
 } fxdi_mesh_cols;
 
 typedef void (*fxdi_mesh_fn)(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,

@@ -34,8 +34,8 @@
  *   F <= 6: top = p00 (2^F - fx) + p01 fx                     <= 16320
  *   F = 7:  on p' = p - 128 (weights up to 128 must be the unsigned operand):
  *           top' = top - 2^14                                 in [-2^14, 2^14)
- *   F = 8:  2^F - fx may be 256: top' = (255 - fx) p00' + fx p01' + p00'
- *           = top - 2^15                                      in [-2^15, 2^15)
+ *   F = 8:  2^F - fx may be 256: top' = (255 - fx) p00' + fx p01' + p00
+ *           = top - 32640 (the weights sum to 255)            in [-32640, 32640]
  * vertical pass: with D = bot - top, acc = top 2^F + D fy and
  *   out = (acc + 2^(2F-1)) >> 2F = (top + 2^(F-1) + floor(D fy / 2^F)) >> F
  * (nested floor division; checked exhaustively for F = 5..7), where
@@ -43,7 +43,8 @@
  *           and (x + 2^(F-1)) >> F = mulhrs_epi16(x, 2^(15-F)) (0 <= x < 2^15)
  *   F = 7:  = mulhi_epu16(D + 2^15, fy << 9) - (fy << 8)             |D| < 2^15
  *   F = 8:  |D| may reach 2^16: acc' = madd_epi16((top', bot'), (2^F - fy, fy))
- *           = acc - 2^23 in 32-bit lanes, out = (acc' + 2^23 + 2^15) >> 16.
+ *           = acc - 32640 * 256 in 32-bit lanes, out = (acc' + 2^23) >> 16
+ *           = (acc' >> 16) + 128 (arithmetic shift, in [-128, 127] before).
  */
 #include "remap_internal.h"
 
@@ -99,14 +100,21 @@ static inline uint32_t min32(uint32_t a, uint32_t b)
 
 /* ---- Arithmetic ------------------------------------------------------------ */
 
-/* Sixteen results (16-bit, <= 255) from the pairs tt, tb and dx, dy. */
-FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, const unsigned F)
+/* Sixteen results (16-bit, <= 255) from the pairs tt, tb and dx, dy;
+ * blend16_raw for F = 8 leaves out the final + 128 (results - 128 in
+ * [-128, 127]: the caller's bytes then take ^ 0x80). */
+FXDI_INLINE __m256i blend16_any(__m256i tt, __m256i tb, __m256i dx, __m256i dy, const unsigned F,
+                                const int raw)
 {
     const __m256i mask = SET16((1u << F) - 1u);
-    const __m256i fx = _mm256_and_si256(dx, mask);
-    /* (2^F - fx) | fx << 8; F = 8: 255 - fx, the p00 term is added below */
-    const __m256i wx = _mm256_sub_epi16(_mm256_or_si256(_mm256_slli_si256(fx, 1),
-                                                        SET16(F == 8u ? 255u : 1u << F)), fx);
+    /* (2^F - fx) | fx << 8; F = 8: 255 - fx (= ~fx, fx being dx's low
+     * byte), the p00 term is added below */
+    const __m256i wx = F == 8u ? _mm256_xor_si256(_mm256_shuffle_epi8(dx, SET8x2(0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10,
+                                                                                 12, 12, 14, 14)),
+                                                  SET16(0x00FF))
+                               : _mm256_sub_epi16(_mm256_or_si256(_mm256_slli_si256(_mm256_and_si256(dx, mask), 1),
+                                                                  SET16(1u << F)),
+                                                  _mm256_and_si256(dx, mask));
     __m256i top, bot;
     if (F <= 6u) {
         const __m256i fyq = _mm256_and_si256(_mm256_slli_epi16(dy, (int)(15 - F)),
@@ -122,18 +130,19 @@ FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, cons
         /* top'' = (255 - fx) (p00 - 128) + fx (p01 - 128) + p00 = top - 32640,
          * in [-32640, 32640] (the weights sum to 255) */
         const __m256i lo = SET16(0x00FF), fy = _mm256_and_si256(dy, mask);
-        const __m256i ny = _mm256_sub_epi16(SET16(256), fy), bias = SET32(32640 * 256 + (1 << 15));
+        const __m256i ny = _mm256_sub_epi16(SET16(256), fy);
         __m256i lo32, hi32;
         top = _mm256_add_epi16(_mm256_maddubs_epi16(wx, _mm256_xor_si256(tt, _mm256_set1_epi8((char)0x80))),
                                _mm256_and_si256(tt, lo));
         bot = _mm256_add_epi16(_mm256_maddubs_epi16(wx, _mm256_xor_si256(tb, _mm256_set1_epi8((char)0x80))),
                                _mm256_and_si256(tb, lo));
-        /* acc'' = top'' (256 - fy) + bot'' fy = acc - 32640 * 256 */
+        /* acc'' = top'' (256 - fy) + bot'' fy = acc - 32640 * 256, and
+         * out = (acc + 2^15) >> 16 = (acc'' + 2^23) >> 16 = (acc'' >> 16) + 128
+         * (arithmetic shift; acc'' >> 16 in [-128, 127]) */
         lo32 = _mm256_madd_epi16(_mm256_unpacklo_epi16(top, bot), _mm256_unpacklo_epi16(ny, fy));
         hi32 = _mm256_madd_epi16(_mm256_unpackhi_epi16(top, bot), _mm256_unpackhi_epi16(ny, fy));
-        lo32 = _mm256_srli_epi32(_mm256_add_epi32(lo32, bias), 16);
-        hi32 = _mm256_srli_epi32(_mm256_add_epi32(hi32, bias), 16);
-        return _mm256_packs_epi32(lo32, hi32);
+        lo32 = _mm256_packs_epi32(_mm256_srai_epi32(lo32, 16), _mm256_srai_epi32(hi32, 16));
+        return raw ? lo32 : _mm256_add_epi16(lo32, SET16(128));
     }
     tt = _mm256_xor_si256(tt, _mm256_set1_epi8((char)0x80));          /* p - 128 */
     tb = _mm256_xor_si256(tb, _mm256_set1_epi8((char)0x80));
@@ -147,6 +156,11 @@ FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, cons
         return _mm256_srli_epi16(
             _mm256_add_epi16(_mm256_add_epi16(top, SET16((1u << 14) + (1u << 6))), bot), (int)F);
     }
+}
+
+FXDI_INLINE __m256i blend16(__m256i tt, __m256i tb, __m256i dx, __m256i dy, const unsigned F)
+{
+    return blend16_any(tt, tb, dx, dy, F, 0);
 }
 
 /* ---- Stores ------------------------------------------------------------------ */
@@ -803,17 +817,19 @@ FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
  * P, 2P - 1; the positions are linear in a cell, so the ends bound the
  * lane), their offsets, whether the plan's path takes the step (no
  * position needs the clamp: the ends' b + a d, unsigned, at most
- * min(2^31 - 1, (max << h) + 2^h - 1) on both axes; x span <= R as
- * win_fetch's; y span <= 1 for three window rows, 2 for four; the rows
- * inside the plane), and the lanes' bases with the corner taken off before
- * the shift, q_L = b + L P d - (c_L << (F + h)) modulo 2^32 (the corner is
- * a multiple of 2^h there), so (q_L + t d) >> h is the window's relative
- * coordinate of the lane's pixel t. The loop (mesh_plan_loop) then does
+ * min(2^31 - 1, (max << h) + 2^h - 1) on both axes; the x ends less than R
+ * pixels apart (R as win_fetch's; a little stricter than its test, which
+ * the general code still applies); the whole-pixel y span <= 1 for three
+ * window rows, 2 for four; the rows inside the plane), and the lanes'
+ * bases with the corner taken off before the shift,
+ * q_L = b + L P d - (c_L << (F + h)) modulo 2^32 (the corner is a multiple
+ * of 2^h there), so (q_L + t d) >> h is the window's relative coordinate of
+ * the lane's pixel t. The loop (mesh_plan_loop) then does
  * positions (no clamp, a logical shift: b + a d has its top bit clear),
  * windows, blend and store; the steps it does not take go through the
  * general code (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run). On
- * case A (gray8 mesh F = 8, s = 4, source in cache) 3.93 -> 3.0 ms, its
- * NV12 chroma plane (s = 3) 1.84 -> 1.43 ms. With a step a cell (s = 4,
+ * case A (gray8 mesh F = 8, s = 4, source in cache) 3.93 -> 2.58 ms, its
+ * NV12 chroma plane (s = 3) 1.84 -> 1.26 ms. With a step a cell (s = 4,
  * s = 3) h is a constant: min(2s, 15 - F) is 8 (7 for F = 8) and 6. */
 #define PLAN_STEPS (FXDI_MESH_STRETCH / 8u) /* steps of 8 pixels or more */
 
@@ -822,13 +838,6 @@ typedef struct mesh_plan {
     uint32_t o0[PLAN_STEPS + 8], o1[PLAN_STEPS + 8], dx[PLAN_STEPS + 8], dy[PLAN_STEPS + 8];
     uint8_t fit[PLAN_STEPS / 8 + 1], fit3[PLAN_STEPS / 8 + 1];
 } mesh_plan;
-
-/* Whether every one of four values (unsigned) is at most t. */
-FXDI_INLINE __m256i plan_le4(__m256i a, __m256i b, __m256i c, __m256i d, __m256i t)
-{
-    const __m256i m = _mm256_max_epu32(_mm256_max_epu32(a, b), _mm256_max_epu32(c, d));
-    return _mm256_cmpeq_epi32(_mm256_min_epu32(m, t), m);
-}
 
 /* The plan of `steps` steps from pixel x (a multiple of the step, 16 or 8
  * pixels: nch 1 or 2); one_cell: s is the step's bits, so step j is cell
@@ -839,10 +848,13 @@ FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t x, uint32_t st
 {
     /* lanes of P = 8 pixels (one channel) or 4 (two); R as win_fetch's */
     const unsigned lb = nch == 1u ? 3u : 2u, sb = nch == 1u ? 4u : 3u, s = c->s, h = c->h;
-    const __m128i hv = _mm_cvtsi32_si128((int)h), fh = _mm_cvtsi32_si128((int)(F + h));
+    const __m128i fh = _mm_cvtsi32_si128((int)(F + h));
     const __m128i sv = _mm_cvtsi32_si128((int)s);
     const __m256i ssv = SET32((uint32_t)ss), l3 = SET32((uint32_t)wl->lim3), l4 = SET32((uint32_t)wl->lim4);
-    const __m256i r14 = SET32(nch == 1u ? 14 : 6), r1 = SET32(1), r2 = SET32(2);
+    const __m256i r1 = SET32(1), r2 = SET32(2);
+    /* R << (F + h): a lane whose ends differ by this much or more is refused */
+    const __m256i rxl = SET32((nch == 1u ? 14u : 6u) << (F + h));
+    const __m256i keep = SET32(~((1u << (F + h)) - 1u));
     const uint64_t tx = ((uint64_t)c->xmax << h) + (1u << h) - 1u, ty = ((uint64_t)c->ymax << h) + (1u << h) - 1u;
     const __m256i limx = SET32(tx < 0x7FFFFFFFu ? (uint32_t)tx : 0x7FFFFFFFu);
     const __m256i limy = SET32(ty < 0x7FFFFFFFu ? (uint32_t)ty : 0x7FFFFFFFu);
@@ -868,31 +880,37 @@ FXDI_INLINE void mesh_plan_make(const fxdi_mesh_cols *c, uint32_t x, uint32_t st
             const __m256i dy7 = _mm256_sub_epi32(_mm256_slli_epi32(dy, (int)lb), dy);
             const __m256i ex = _mm256_add_epi32(bx, dx7), fx = _mm256_add_epi32(bx8, dx7);
             const __m256i ey = _mm256_add_epi32(by, dy7), fy = _mm256_add_epi32(by8, dy7);
-            /* no clamp needed on either axis */
-            const __m256i inr = _mm256_and_si256(plan_le4(bx, ex, bx8, fx, limx), plan_le4(by, ey, by8, fy, limy));
-            /* the ends of each lane, Q.F */
-            const __m256i xa = _mm256_srl_epi32(bx, hv), xb = _mm256_srl_epi32(ex, hv);
-            const __m256i xc = _mm256_srl_epi32(bx8, hv), xd = _mm256_srl_epi32(fx, hv);
-            const __m256i ya = _mm256_srl_epi32(by, hv), yb = _mm256_srl_epi32(ey, hv);
-            const __m256i yc = _mm256_srl_epi32(by8, hv), yd = _mm256_srl_epi32(fy, hv);
-            const __m256i cx0 = _mm256_srli_epi32(_mm256_min_epu32(xa, xb), (int)F);
-            const __m256i cx1 = _mm256_srli_epi32(_mm256_min_epu32(xc, xd), (int)F);
-            const __m256i cy0 = _mm256_srli_epi32(_mm256_min_epu32(ya, yb), (int)F);
-            const __m256i cy1 = _mm256_srli_epi32(_mm256_min_epu32(yc, yd), (int)F);
-            const __m256i sx = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xa, xb), (int)F), cx0),
-                                                _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(xc, xd), (int)F), cx1));
-            const __m256i sy = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(ya, yb), (int)F), cy0),
-                                                _mm256_sub_epi32(_mm256_srli_epi32(_mm256_max_epu32(yc, yd), (int)F), cy1));
+            /* each lane's smaller and larger end, before the shift (the
+             * shifts are monotonic) */
+            const __m256i nx0 = _mm256_min_epu32(bx, ex), mx0 = _mm256_max_epu32(bx, ex);
+            const __m256i nx1 = _mm256_min_epu32(bx8, fx), mx1 = _mm256_max_epu32(bx8, fx);
+            const __m256i ny0 = _mm256_min_epu32(by, ey), my0 = _mm256_max_epu32(by, ey);
+            const __m256i ny1 = _mm256_min_epu32(by8, fy), my1 = _mm256_max_epu32(by8, fy);
+            /* no clamp needed on either axis: the larger ends within the limits */
+            const __m256i mx = _mm256_max_epu32(mx0, mx1), my = _mm256_max_epu32(my0, my1);
+            const __m256i inr = _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_min_epu32(mx, limx), mx),
+                                                 _mm256_cmpeq_epi32(_mm256_min_epu32(my, limy), my));
+            /* corners, whole pixels: the smaller end >> (h + F) */
+            const __m256i cx0 = _mm256_srl_epi32(nx0, fh), cx1 = _mm256_srl_epi32(nx1, fh);
+            const __m256i cy0 = _mm256_srl_epi32(ny0, fh), cy1 = _mm256_srl_epi32(ny1, fh);
+            /* x: the lane spans under R pixels (then its whole pixels
+             * differ by at most R; a wider lane takes the general code,
+             * which may still use the windows); y exactly */
+            const __m256i sx = _mm256_max_epu32(_mm256_sub_epi32(mx0, nx0), _mm256_sub_epi32(mx1, nx1));
+            const __m256i sy = _mm256_max_epi32(_mm256_sub_epi32(_mm256_srl_epi32(my0, fh), cy0),
+                                                _mm256_sub_epi32(_mm256_srl_epi32(my1, fh), cy1));
             const __m256i o0 = _mm256_add_epi32(_mm256_mullo_epi32(cy0, ssv), _mm256_slli_epi32(cx0, (int)nch - 1));
             const __m256i o1 = _mm256_add_epi32(_mm256_mullo_epi32(cy1, ssv), _mm256_slli_epi32(cx1, (int)nch - 1));
             const __m256i omax = _mm256_max_epi32(o0, o1); /* offsets < 2^31 when inr */
-            const __m256i far = _mm256_or_si256(_mm256_cmpgt_epi32(sx, r14), _mm256_cmpgt_epi32(sy, r2));
+            const __m256i far = _mm256_or_si256(_mm256_cmpeq_epi32(_mm256_max_epu32(sx, rxl), sx),
+                                                _mm256_cmpgt_epi32(sy, r2));
             const __m256i in4 = _mm256_and_si256(inr, _mm256_andnot_si256(far, _mm256_cmpgt_epi32(l4, omax)));
             const __m256i in3 = _mm256_andnot_si256(_mm256_cmpgt_epi32(sy, r1), _mm256_cmpgt_epi32(l3, omax));
-            _mm256_storeu_si256((__m256i *)(void *)(pl->qx0 + j), _mm256_sub_epi32(bx, _mm256_sll_epi32(cx0, fh)));
-            _mm256_storeu_si256((__m256i *)(void *)(pl->qx1 + j), _mm256_sub_epi32(bx8, _mm256_sll_epi32(cx1, fh)));
-            _mm256_storeu_si256((__m256i *)(void *)(pl->qy0 + j), _mm256_sub_epi32(by, _mm256_sll_epi32(cy0, fh)));
-            _mm256_storeu_si256((__m256i *)(void *)(pl->qy1 + j), _mm256_sub_epi32(by8, _mm256_sll_epi32(cy1, fh)));
+            /* q_L = b_L - (c_L << (F + h)): the smaller end with its low F + h bits cleared */
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qx0 + j), _mm256_sub_epi32(bx, _mm256_and_si256(nx0, keep)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qx1 + j), _mm256_sub_epi32(bx8, _mm256_and_si256(nx1, keep)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qy0 + j), _mm256_sub_epi32(by, _mm256_and_si256(ny0, keep)));
+            _mm256_storeu_si256((__m256i *)(void *)(pl->qy1 + j), _mm256_sub_epi32(by8, _mm256_and_si256(ny1, keep)));
             _mm256_storeu_si256((__m256i *)(void *)(pl->o0 + j), o0);
             _mm256_storeu_si256((__m256i *)(void *)(pl->o1 + j), o1);
             _mm256_storeu_si256((__m256i *)(void *)(pl->dx + j), dx);
@@ -932,7 +950,14 @@ FXDI_INLINE void plan_sample(const mesh_plan *pl, uint32_t j, const uint8_t *src
     __m256i tt, tb;
     src_prefetch(src, ss, wl, pl->o0[j], pl->o1[j]);
     win_load(src, ss, pl->o0[j], pl->o1[j], rx, ry, &tt, &tb, F, nch, !plan_bit(pl->fit3, j));
-    store_2x8(d, blend16(tt, tb, rx, ry, F), ORDER_NATURAL);
+    if (F == 8u) { /* the + 128 on the bytes, with a constant the blend has anyway */
+        const __m256i p = _mm256_xor_si256(_mm256_shuffle_epi8(blend16_any(tt, tb, rx, ry, F, 1), ORDER_NATURAL),
+                                           _mm256_set1_epi8((char)0x80));
+        _mm_storel_epi64((__m128i *)(void *)d, _mm256_castsi256_si128(p));
+        _mm_storel_epi64((__m128i *)(void *)(d + 8), _mm256_extracti128_si256(p, 1));
+    } else {
+        store_2x8(d, blend16(tt, tb, rx, ry, F), ORDER_NATURAL);
+    }
 }
 
 /* 2P pixels of nch channels (P = 4 for two, 2 for three and four) from X,

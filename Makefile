@@ -139,9 +139,16 @@ tests: $(TESTS)
 # only remap_avx2.c needs a flag beyond the target's baseline (x86-64 has
 # SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). remap_c.c picks
 # AVX2 at run time (CPUID), so nothing else may be built with -mavx2.
+# With GCC remap_avx2.c is also scheduled before register allocation,
+# pressure-aware (-fschedule-insns -fsched-pressure, when $(CC) takes them):
+# on case A (fxd_remap_plane_u8 alone, Zen 1) the gray8 mesh F = 8 went from
+# 2.58 to 2.47 ms and its NV12 chroma plane from 1.25 to 1.17 ms, the dense
+# maps within 3% either way.
 ARCH_FILE_CFLAGS :=
+AVX2_SCHED_CFLAGS := $(shell $(CC) -Werror -fschedule-insns -fsched-pressure -x c -c /dev/null \
+                       -o /dev/null 2>/dev/null && echo -fschedule-insns -fsched-pressure)
 ifneq ($(filter x86_64-% amd64-%,$(MACHINE)),)
-$(BUILD)/src/core/remap_avx2.o: ARCH_FILE_CFLAGS := -mavx2
+$(BUILD)/src/core/remap_avx2.o: ARCH_FILE_CFLAGS := -mavx2 $(AVX2_SCHED_CFLAGS)
 endif
 
 $(BUILD)/src/core/%.o: src/core/%.c $(wildcard include/fxdewarp/*.h src/core/*.h)

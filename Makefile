@@ -11,9 +11,18 @@ DESTDIR ?=
 RUNNER ?=
 # SANITIZE=1 builds everything with ASan + UBSan
 SANITIZE ?= 0
-# PNG=auto|1|0: libpng support in the I/O layer
+# Optional parts, each auto|1|0 (auto: built where pkg-config finds it)
 PNG ?= auto
+V4L2 ?= auto
+OPENCV ?= auto
+# V=1 prints every command in full (by default one line a step)
+V ?= 0
+# STRICT=1 (CI): make check fails when an optional part a suite needs is
+# off, or when a test skips and tests/skips-allowed.txt does not allow it
+STRICT ?= 0
 # -----------------------------------------------------------------------
+
+include mk/config.mk
 
 ifeq ($(origin CC),default)
 CC = $(CROSS_COMPILE)gcc
@@ -21,8 +30,14 @@ endif
 ifeq ($(origin AR),default)
 AR = $(CROSS_COMPILE)ar
 endif
+ifeq ($(origin CXX),default)
+CXX = $(CROSS_COMPILE)g++
+endif
+# The compiler of programs that run on the build machine (tests/opencv_ref)
+HOST_CXX ?= g++
 
 MACHINE := $(shell $(CC) -dumpmachine 2>/dev/null || echo unknown)
+CC_VERSION := $(shell $(CC) -dumpversion 2>/dev/null)
 
 # Cross builds: target libraries come from Debian multiarch, target binaries
 # run under qemu-user called explicitly (no binfmt needed). The binaries run
@@ -45,6 +60,8 @@ BUILD ?= build/$(MACHINE)-san
 else
 BUILD ?= build/$(MACHINE)
 endif
+# The configuration stamps (mk/config.mk); `make config` prints them.
+CFG := $(BUILD)/config
 
 VERSION := 0.1.0
 SOMAJOR := 0
@@ -54,10 +71,13 @@ WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes 
         -Wpointer-arith -Wcast-align -Wwrite-strings -Wundef -Wvla
 CORE_WARN := -Wconversion -Wsign-conversion
 BASE_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -D_FILE_OFFSET_BITS=64 -Iinclude -Isrc -fPIC $(WARN)
+# Header dependencies: each object's .d file, read back below
+DEPFLAGS := -MMD -MP
 ifeq ($(SANITIZE),1)
 SAN := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 endif
 
+# ---- optional parts: detection -------------------------------------------
 ifeq ($(PNG),auto)
 PNG := $(shell $(PKG_CONFIG) --exists libpng 2>/dev/null && echo 1 || echo 0)
 endif
@@ -66,73 +86,58 @@ PNG_CFLAGS := -DFXD_HAVE_PNG=1 $(shell $(PKG_CONFIG) --cflags libpng)
 PNG_LIBS := $(shell $(PKG_CONFIG) --libs libpng)
 endif
 
-CMOCKA_CFLAGS := $(shell $(PKG_CONFIG) --cflags cmocka 2>/dev/null)
-CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
-
-CORE_SRC := $(sort $(wildcard src/core/*.c))
-MODEL_SRC := $(sort $(wildcard src/model/*.c))
-IO_SRC := $(sort $(wildcard src/io/*.c))
-LIB_SRC := $(CORE_SRC) $(MODEL_SRC) $(IO_SRC)
-LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
-TOOL_SRC := $(sort $(wildcard tools/fxd-*.c))
-TOOLS := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
-TOOL_COMMON := $(sort $(wildcard tools/common/*.c))
-TOOL_COMMON_OBJ := $(TOOL_COMMON:%.c=$(BUILD)/%.o)
-TEST_SRC := $(sort $(wildcard tests/test_*.c))
-TESTS := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
-TEST_COMMON := $(sort $(wildcard tests/common/*.c))
-TEST_COMMON_OBJ := $(TEST_COMMON:%.c=$(BUILD)/%.o)
-
-STATIC_LIB := $(BUILD)/lib/libfxdewarp.a
-SHARED_LIB := $(BUILD)/lib/libfxdewarp.so.$(VERSION)
-SONAME := libfxdewarp.so.$(SOMAJOR)
-
-ALL_CFLAGS = $(BASE_CFLAGS) $(ARCH_CFLAGS) $(SAN) $(CFLAGS)
-LIBS := $(PNG_LIBS) -lm
-
-# ---- V4L2 capture: fxd-cam (optional) ------------------------------------
-# V4L2=auto|1|0. Where pkg-config finds libv4l2 for the target (Debian:
-# libv4l-dev; for a cross build the target's multiarch package), the
-# library gets src/io/v4l2.c (include/fxdewarp/v4l2.h), fxd-cam is built
+# V4L2 capture (fxd-cam). Where pkg-config finds libv4l2 for the target
+# (Debian: libv4l-dev; for a cross build the target's multiarch package),
+# the library gets src/io/v4l2.c (include/fxdewarp/v4l2.h), fxd-cam is built
 # and linked with -lv4l2 (so is the shared library, and fxdewarp.pc lists
 # it in Libs.private), and the tests get test_cam and its fake capture and
 # output devices, libv4l2 plugins built as $(BUILD)/tests/v4l2fake/
 # fake_capture.so and fake_output.so. Without libv4l2 all of that is
-# simply left out of the build.
-V4L2 ?= auto
+# left out of the build (and removed from a build that had it).
 ifeq ($(V4L2),auto)
 V4L2 := $(shell $(PKG_CONFIG) --exists libv4l2 2>/dev/null && echo 1 || echo 0)
 endif
 ifeq ($(V4L2),1)
 V4L2_CFLAGS := $(shell $(PKG_CONFIG) --cflags libv4l2)
 V4L2_LIBS := $(shell $(PKG_CONFIG) --libs libv4l2)
-V4L2_FAKE := $(BUILD)/tests/v4l2fake/fake_capture.so $(BUILD)/tests/v4l2fake/fake_output.so
-V4L2_PC_LIBS := $(V4L2_LIBS)
-$(BUILD)/src/io/v4l2.o: ALL_CFLAGS += $(V4L2_CFLAGS)
-$(BUILD)/bin/fxd-cam $(SHARED_LIB): LIBS += $(V4L2_LIBS)
 # libv4l2 loads plugins from its libdir's libv4l/plugins only (test_cam binds over it)
 V4L2_PLUGIN_DIR := $(shell $(PKG_CONFIG) --variable=libdir libv4l2)/libv4l/plugins
-$(BUILD)/tests/test_cam.o: ALL_CFLAGS += -DFXD_V4L2_PLUGIN_DIR='"$(V4L2_PLUGIN_DIR)"'
-$(BUILD)/tests/test_badinput.o: ALL_CFLAGS += -DFXD_V4L2_PLUGIN_DIR='"$(V4L2_PLUGIN_DIR)"'
-.DEFAULT_GOAL := all
-tests: $(V4L2_FAKE)
-$(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c
-	@mkdir -p $(dir $@)
-	$(CC) -std=c99 -D_GNU_SOURCE -fPIC -shared $(WARN) $(V4L2_CFLAGS) $(ARCH_CFLAGS) $(CFLAGS) \
-	  $(LDFLAGS) -o $@ $<
-else
-LIB_OBJ := $(filter-out $(BUILD)/src/io/v4l2.o,$(LIB_OBJ))
-TOOLS := $(filter-out $(BUILD)/bin/fxd-cam,$(TOOLS))
-TESTS := $(filter-out $(BUILD)/tests/test_cam,$(TESTS))
 endif
-# ---- end of V4L2 capture -------------------------------------------------
 
-.PHONY: all lib tools tests check check-run check-deps demo install uninstall clean bench
-all: lib tools tests
+# OpenCV (benchmark only). With OpenCV's C++ library (Debian: libopencv-dev,
+# found with pkg-config opencv4 for the target), fxd-bench also times
+# cv::remap: tools/bench_opencv.cpp is compiled with $(CXX), fxd-bench.o gets
+# -DFXD_HAVE_OPENCV=1, and fxd-bench alone is linked with $(CXX) against
+# opencv_imgproc and opencv_core. Nothing else sees OpenCV.
+OPENCV_ASKED := $(OPENCV)
+ifeq ($(OPENCV),auto)
+OPENCV := $(shell $(PKG_CONFIG) --exists opencv4 2>/dev/null && command -v $(CXX) >/dev/null 2>&1 && echo 1 || echo 0)
+endif
+ifeq ($(OPENCV),1)
+OPENCV_CFLAGS := $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags opencv4))
+OPENCV_LIBS := $(filter-out -lopencv_%,$(shell $(PKG_CONFIG) --libs opencv4)) -lopencv_imgproc -lopencv_core
+endif
 
-lib: $(STATIC_LIB) $(SHARED_LIB)
-tools: $(TOOLS)
-tests: $(TESTS)
+# OpenCV reference for the lens models (tests only). tests/opencv_ref.cpp
+# prints cv::initUndistortRectifyMap and cv::fisheye::initUndistortRectifyMap
+# / distortPoints values; the suite test_lens_opencv compares the lens models
+# with them. It is an oracle that runs on the build machine, so it is built
+# with the host's C++ compiler and OpenCV, for cross builds too (their
+# test_lens_opencv, under qemu, starts it natively). Built where pkg-config
+# finds the host's opencv4 (not when OPENCV=0 is asked for, even where the
+# target has no OpenCV); never linked into anything.
+ifneq ($(OPENCV_ASKED),0)
+LENS_CV := $(shell pkg-config --exists opencv4 2>/dev/null && command -v $(HOST_CXX) >/dev/null 2>&1 && echo 1 || echo 0)
+else
+LENS_CV := 0
+endif
+ifeq ($(LENS_CV),1)
+LENS_CV_CFLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4))
+LENS_CV_LIBS := $(filter-out -lopencv_%,$(shell pkg-config --libs opencv4)) -lopencv_calib3d -lopencv_imgproc -lopencv_core
+endif
+
+CMOCKA_CFLAGS := $(shell $(PKG_CONFIG) --cflags cmocka 2>/dev/null)
+CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 
 # Per-file flags of the SIMD kernels (src/core/remap_<arch>.c). Every file
 # is compiled on every target and is empty unless it is for that target;
@@ -140,98 +145,188 @@ tests: $(TESTS)
 # SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). remap_c.c picks
 # AVX2 at run time (CPUID), so nothing else may be built with -mavx2.
 # With GCC remap_avx2.c is also scheduled before register allocation,
-# pressure-aware (-fschedule-insns -fsched-pressure, when $(CC) takes them):
-# on case A (fxd_remap_plane_u8 alone, Zen 1) the gray8 mesh F = 8 went from
-# 2.58 to 2.47 ms and its NV12 chroma plane from 1.25 to 1.17 ms, the dense
-# maps within 3% either way.
-ARCH_FILE_CFLAGS :=
-AVX2_SCHED_CFLAGS := $(shell $(CC) -Werror -fschedule-insns -fsched-pressure -x c -c /dev/null \
-                       -o /dev/null 2>/dev/null && echo -fschedule-insns -fsched-pressure)
+# pressure-aware (-fschedule-insns -fsched-pressure, when $(CC) takes them;
+# docs/simd.md has the figures).
 ifneq ($(filter x86_64-% amd64-%,$(MACHINE)),)
-$(BUILD)/src/core/remap_avx2.o: ARCH_FILE_CFLAGS := -mavx2 $(AVX2_SCHED_CFLAGS)
+AVX2_CFLAGS := -mavx2 $(shell $(CC) -Werror -fschedule-insns -fsched-pressure -x c -c /dev/null \
+                 -o /dev/null 2>/dev/null && echo -fschedule-insns -fsched-pressure)
 endif
 
-$(BUILD)/src/core/%.o: src/core/%.c $(wildcard include/fxdewarp/*.h src/core/*.h)
-	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) $(CORE_WARN) $(ARCH_FILE_CFLAGS) -c $< -o $@
-
-$(BUILD)/src/io/%.o: src/io/%.c $(wildcard include/fxdewarp/*.h src/io/*.h)
-	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) $(PNG_CFLAGS) -c $< -o $@
-
-$(BUILD)/%.o: %.c $(wildcard include/fxdewarp/*.h src/*/*.h tools/common/*.h tests/common/*.h)
-	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -c $< -o $@
-
-$(STATIC_LIB): $(LIB_OBJ)
-	@mkdir -p $(dir $@)
-	rm -f $@.tmp
-	$(AR) rcs $@.tmp $^
-	mv -f $@.tmp $@
-
-$(SHARED_LIB): $(LIB_OBJ)
-	@mkdir -p $(dir $@)
-	$(CC) $(SAN) $(LDFLAGS) -shared -Wl,-soname,$(SONAME) -o $@ $^ $(LIBS)
-	ln -sf libfxdewarp.so.$(VERSION) $(BUILD)/lib/$(SONAME)
-	ln -sf $(SONAME) $(BUILD)/lib/libfxdewarp.so
-
-$(BUILD)/bin/%: $(BUILD)/tools/%.o $(TOOL_COMMON_OBJ) $(STATIC_LIB)
-	@mkdir -p $(dir $@)
-	$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(TOOL_COMMON_OBJ) $(STATIC_LIB) $(LIBS) -lpthread
-
-$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_COMMON_OBJ) $(STATIC_LIB)
-	@mkdir -p $(dir $@)
-	$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(TEST_COMMON_OBJ) $(STATIC_LIB) $(CMOCKA_LIBS) $(LIBS) -lpthread
-
-# ---- OpenCV (optional, benchmark only) ----------------------------------
-# OPENCV=auto|1|0. With OpenCV's C++ library (Debian: libopencv-dev, found
-# with pkg-config opencv4 for the target), fxd-bench also times cv::remap:
-# tools/bench_opencv.cpp is compiled with $(CXX), fxd-bench.o gets
-# -DFXD_HAVE_OPENCV=1, and fxd-bench alone is linked with $(CXX) against
-# opencv_imgproc and opencv_core. Nothing else sees OpenCV; without it
-# fxd-bench builds through the generic tool rule above.
-OPENCV ?= auto
-ifeq ($(origin CXX),default)
-CXX = $(CROSS_COMPILE)g++
+# ---- sources and products ---------------------------------------------------
+CORE_SRC := $(sort $(wildcard src/core/*.c))
+MODEL_SRC := $(sort $(wildcard src/model/*.c))
+IO_SRC := $(sort $(wildcard src/io/*.c))
+ifneq ($(V4L2),1)
+IO_SRC := $(filter-out src/io/v4l2.c,$(IO_SRC))
 endif
-ifeq ($(OPENCV),auto)
-OPENCV := $(shell $(PKG_CONFIG) --exists opencv4 2>/dev/null && command -v $(CXX) >/dev/null 2>&1 && echo 1 || echo 0)
+LIB_SRC := $(CORE_SRC) $(MODEL_SRC) $(IO_SRC)
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
+TOOL_SRC := $(sort $(wildcard tools/fxd-*.c))
+ifneq ($(V4L2),1)
+TOOL_SRC := $(filter-out tools/fxd-cam.c,$(TOOL_SRC))
+endif
+TOOLS := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
+TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/%.o)
+TOOL_COMMON := $(sort $(wildcard tools/common/*.c))
+TOOL_COMMON_OBJ := $(TOOL_COMMON:%.c=$(BUILD)/%.o)
+TEST_SRC := $(sort $(wildcard tests/test_*.c))
+ifneq ($(V4L2),1)
+TEST_SRC := $(filter-out tests/test_cam.c,$(TEST_SRC))
+endif
+TEST_BINS := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+TEST_OBJ := $(TEST_SRC:%.c=$(BUILD)/%.o)
+TEST_COMMON := $(sort $(wildcard tests/common/*.c))
+TEST_COMMON_OBJ := $(TEST_COMMON:%.c=$(BUILD)/%.o)
+ifeq ($(V4L2),1)
+V4L2_FAKE := $(BUILD)/tests/v4l2fake/fake_capture.so $(BUILD)/tests/v4l2fake/fake_output.so
 endif
 ifeq ($(OPENCV),1)
-OPENCV_CFLAGS := $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags opencv4))
-OPENCV_LIBS := $(filter-out -lopencv_%,$(shell $(PKG_CONFIG) --libs opencv4)) -lopencv_imgproc -lopencv_core
-CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wcast-align -Wundef
 BENCH_CV_OBJ := $(BUILD)/tools/bench_opencv.o
-$(BUILD)/tools/fxd-bench.o: ALL_CFLAGS += -DFXD_HAVE_OPENCV=1
-$(BUILD)/tools/fxd-bench.o: tools/bench_opencv.h
-$(BENCH_CV_OBJ): tools/bench_opencv.cpp tools/bench_opencv.h $(wildcard include/fxdewarp/*.h)
-	@mkdir -p $(dir $@)
-	$(CXX) -std=c++11 -Iinclude -fPIC $(CXX_WARN) $(OPENCV_CFLAGS) $(ARCH_CFLAGS) $(SAN) $(CFLAGS) -c $< -o $@
-$(BUILD)/bin/fxd-bench: $(BUILD)/tools/fxd-bench.o $(BENCH_CV_OBJ) $(TOOL_COMMON_OBJ) $(STATIC_LIB)
-	@mkdir -p $(dir $@)
-	$(CXX) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(BENCH_CV_OBJ) $(TOOL_COMMON_OBJ) $(STATIC_LIB) $(OPENCV_LIBS) $(LIBS) -lpthread
-endif
-# ---- end of OpenCV -------------------------------------------------------
-
-# ---- OpenCV reference for the lens models (tests only) -------------------
-# tests/opencv_ref.cpp prints cv::initUndistortRectifyMap and
-# cv::fisheye::initUndistortRectifyMap / distortPoints values; the suite
-# test_lens_opencv compares the lens models with them, and says that it
-# skips where the program is not built. Built where pkg-config finds
-# opencv4 for the target (not with OPENCV=0); never linked into anything.
-ifneq ($(OPENCV),0)
-LENS_CV := $(shell $(PKG_CONFIG) --exists opencv4 2>/dev/null && command -v $(CXX) >/dev/null 2>&1 && echo 1 || echo 0)
 endif
 ifeq ($(LENS_CV),1)
 OPENCV_REF := $(BUILD)/tests/opencv_ref
-tests: $(OPENCV_REF)
-$(OPENCV_REF): tests/opencv_ref.cpp
-	@mkdir -p $(dir $@)
-	$(CXX) -std=c++11 -O2 -Wall -Wextra -Werror $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags opencv4)) \
-	  $(ARCH_CFLAGS) $(LDFLAGS) -o $@ $< $(filter-out -lopencv_%,$(shell $(PKG_CONFIG) --libs opencv4)) \
-	  -lopencv_calib3d -lopencv_imgproc -lopencv_core
 endif
-# ---- end of OpenCV reference ----------------------------------------------
+
+STATIC_LIB := $(BUILD)/lib/libfxdewarp.a
+SHARED_LIB := $(BUILD)/lib/libfxdewarp.so.$(VERSION)
+SONAME := libfxdewarp.so.$(SOMAJOR)
+PCFILE := $(BUILD)/fxdewarp.pc
+
+ALL_CFLAGS = $(BASE_CFLAGS) $(ARCH_CFLAGS) $(SAN) $(CFLAGS)
+LIBS := $(PNG_LIBS) -lm
+
+# ---- configuration stamps (mk/config.mk) -----------------------------------
+# One stamp a part of the configuration; each rule below lists the stamps
+# of what it uses, so a change rebuilds exactly what it affects.
+#   cc      compiler, its version and target, the C flags  -> every C object
+#   arch    the SIMD kernels' own flags                     -> remap_avx2.o
+#   cmocka  cmocka's flags                                  -> the suites
+#   link    LDFLAGS and the link flags                      -> every program and the shared library
+#   png     libpng found, its flags                         -> png.o, every link, fxdewarp.pc
+#   v4l2    libv4l2 found, its flags, plugin directory      -> the library's members, fxd-cam,
+#                                                              test_cam, test_badinput, the fakes
+#   opencv  OpenCV for fxd-bench, $(CXX)                    -> fxd-bench
+#   lenscv  the host OpenCV reference                       -> tests/opencv_ref
+#   install PREFIX and VERSION                              -> fxdewarp.pc
+# A part that is turned off also removes what it built (its STALE list).
+CFG_cc := cc: $(CC) $(CC_VERSION) $(MACHINE) | $(ALL_CFLAGS) | $(DEPFLAGS) | core $(CORE_WARN)
+CFG_arch := arch: $(AVX2_CFLAGS)
+CFG_cmocka := cmocka: $(CMOCKA_CFLAGS) | $(CMOCKA_LIBS)
+CFG_link := link: $(CC) | $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) | -lm -lpthread
+CFG_png := png: PNG=$(PNG) | $(PNG_CFLAGS) | $(PNG_LIBS)
+CFG_v4l2 := v4l2: V4L2=$(V4L2) | $(V4L2_CFLAGS) | $(V4L2_LIBS) | $(V4L2_PLUGIN_DIR)
+CFG_opencv := opencv: OPENCV=$(OPENCV) | $(CXX) | $(OPENCV_CFLAGS) | $(OPENCV_LIBS)
+CFG_lenscv := lenscv: LENS_CV=$(LENS_CV) | $(HOST_CXX) | $(LENS_CV_CFLAGS) | $(LENS_CV_LIBS)
+CFG_install := install: PREFIX=$(PREFIX) VERSION=$(VERSION)
+CFG_PARTS := cc arch cmocka link png v4l2 opencv lenscv install
+STALE_png := $(BUILD)/fuzz-replay/fuzz_png $(BUILD)/fuzz-replay/fuzz_png.o $(BUILD)/fuzz-replay/fuzz_png-main.o
+STALE_v4l2 := $(BUILD)/src/io/v4l2.o $(BUILD)/bin/fxd-cam $(BUILD)/tools/fxd-cam.o \
+              $(BUILD)/tests/test_cam $(BUILD)/tests/test_cam.o $(BUILD)/tests/v4l2fake/*.so
+STALE_opencv := $(BUILD)/tools/bench_opencv.o
+STALE_lenscv := $(BUILD)/tests/opencv_ref
+OFF_png := $(filter-out 1,$(PNG))
+OFF_v4l2 := $(filter-out 1,$(V4L2))
+OFF_opencv := $(filter-out 1,$(OPENCV))
+OFF_lenscv := $(filter-out 1,$(LENS_CV))
+$(foreach p,$(CFG_PARTS),$(call fxd_stamp,$(CFG)/$(p).stamp,CFG_$(p),$(if $(OFF_$(p)),$(STALE_$(p)))))
+
+# ---- the build ----------------------------------------------------------------
+.PHONY: all lib tools tests config check check-run check-deps demo install uninstall clean bench
+.DEFAULT_GOAL := all
+all: lib tools tests
+
+lib: $(STATIC_LIB) $(SHARED_LIB)
+tools: $(TOOLS)
+tests: $(TEST_BINS) $(V4L2_FAKE) $(OPENCV_REF)
+
+# Prints the configuration this build was last planned with.
+config:
+	@cat $(CFG_PARTS:%=$(CFG)/%.stamp)
+
+# Compiling. FILE_CFLAGS: an object's own flags (target-specific, below).
+$(BUILD)/src/core/%.o: src/core/%.c
+	@mkdir -p $(dir $@)
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(CORE_WARN) $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(LIB_OBJ) $(TOOL_OBJ) $(TOOL_COMMON_OBJ) $(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cc.stamp
+$(BUILD)/src/core/remap_avx2.o: private FILE_CFLAGS = $(AVX2_CFLAGS)
+$(BUILD)/src/core/remap_avx2.o: $(CFG)/arch.stamp
+$(BUILD)/src/io/png.o: private FILE_CFLAGS = $(PNG_CFLAGS)
+$(BUILD)/src/io/png.o: $(CFG)/png.stamp
+$(BUILD)/src/io/v4l2.o: private FILE_CFLAGS = $(V4L2_CFLAGS)
+$(BUILD)/src/io/v4l2.o: $(CFG)/v4l2.stamp
+$(BUILD)/tools/fxd-bench.o: private FILE_CFLAGS = $(if $(BENCH_CV_OBJ),-DFXD_HAVE_OPENCV=1)
+$(BUILD)/tools/fxd-bench.o: $(CFG)/opencv.stamp
+# The suites; test_cam and test_badinput learn where libv4l2 loads plugins.
+CAM_TEST_OBJ := $(filter $(BUILD)/tests/test_cam.o $(BUILD)/tests/test_badinput.o,$(TEST_OBJ))
+$(filter-out $(CAM_TEST_OBJ),$(TEST_OBJ)) $(TEST_COMMON_OBJ): private FILE_CFLAGS = $(CMOCKA_CFLAGS)
+$(CAM_TEST_OBJ): private FILE_CFLAGS = $(CMOCKA_CFLAGS) \
+  $(if $(V4L2_PLUGIN_DIR),-DFXD_V4L2_PLUGIN_DIR='"$(V4L2_PLUGIN_DIR)"')
+$(CAM_TEST_OBJ): $(CFG)/v4l2.stamp
+$(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cmocka.stamp
+
+# Linking. Every program: its objects, then the static library; LINK and
+# EXTRA_LIBS are set per program below.
+LINK = $(CC)
+LINK_STAMPS := $(CFG)/link.stamp $(CFG)/png.stamp
+
+# The archive's members depend on the configuration (v4l2.o).
+$(STATIC_LIB): $(LIB_OBJ) $(CFG)/v4l2.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,AR,$@)
+	$(Q)rm -f $@.tmp && $(AR) rcs $@.tmp $(LIB_OBJ) && mv -f $@.tmp $@
+
+$(SHARED_LIB): $(LIB_OBJ) $(LINK_STAMPS) $(CFG)/v4l2.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,LD,$@)
+	$(Q)$(CC) $(SAN) $(LDFLAGS) -shared -Wl,-soname,$(SONAME) -o $@ $(LIB_OBJ) $(LIBS) $(V4L2_LIBS)
+	$(Q)ln -sf libfxdewarp.so.$(VERSION) $(BUILD)/lib/$(SONAME)
+	$(Q)ln -sf $(SONAME) $(BUILD)/lib/libfxdewarp.so
+
+$(TOOLS): $(BUILD)/bin/%: $(BUILD)/tools/%.o $(TOOL_COMMON_OBJ) $(STATIC_LIB) $(LINK_STAMPS)
+	@mkdir -p $(dir $@)
+	@$(call msg,LD,$@)
+	$(Q)$(LINK) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) $(LIBS) $(EXTRA_LIBS) -lpthread
+
+$(TEST_BINS): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_COMMON_OBJ) $(STATIC_LIB) $(LINK_STAMPS) $(CFG)/cmocka.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,LD,$@)
+	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) $(CMOCKA_LIBS) $(LIBS) -lpthread
+
+$(BUILD)/bin/fxd-cam: private EXTRA_LIBS = $(V4L2_LIBS)
+$(BUILD)/bin/fxd-cam: $(CFG)/v4l2.stamp
+
+# fxd-bench with OpenCV: tools/bench_opencv.cpp, linked with $(CXX).
+$(BUILD)/bin/fxd-bench: $(CFG)/opencv.stamp $(BENCH_CV_OBJ)
+ifeq ($(OPENCV),1)
+CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wcast-align -Wundef
+$(BUILD)/bin/fxd-bench: private LINK = $(CXX)
+$(BUILD)/bin/fxd-bench: private EXTRA_LIBS = $(OPENCV_LIBS)
+$(BENCH_CV_OBJ): tools/bench_opencv.cpp $(CFG)/cc.stamp $(CFG)/opencv.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,CXX,$@)
+	$(Q)$(CXX) -std=c++11 -Iinclude -fPIC $(CXX_WARN) $(OPENCV_CFLAGS) $(ARCH_CFLAGS) $(SAN) $(CFLAGS) \
+	  $(DEPFLAGS) -c $< -o $@
+endif
+
+# The fake V4L2 devices of test_cam: libv4l2 plugins.
+$(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(CFG)/cc.stamp $(CFG)/v4l2.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,CC,$@)
+	$(Q)$(CC) -std=c99 -D_GNU_SOURCE -fPIC -shared $(WARN) $(V4L2_CFLAGS) $(ARCH_CFLAGS) $(CFLAGS) \
+	  $(LDFLAGS) $(DEPFLAGS) -o $@ $<
+
+# The OpenCV reference of test_lens_opencv (host compiler, host OpenCV).
+$(OPENCV_REF): tests/opencv_ref.cpp $(CFG)/lenscv.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,CXX,$@)
+	$(Q)$(HOST_CXX) -std=c++11 -O2 -Wall -Wextra -Werror $(LENS_CV_CFLAGS) -o $@ $< $(LENS_CV_LIBS)
 
 # ---- Fuzzing (clang + libFuzzer; host only) ------------------------------
 # Harnesses: tests/fuzz/fuzz_*.c (entry point LLVMFuzzerTestOneInput;
@@ -246,7 +341,7 @@ endif
 # passes more libFuzzer flags. fuzz-run is the older name (FUZZ_TIME=N).
 # The library code is compiled once more for it (coverage-instrumented)
 # into FUZZ_DIR/libfxdfuzz.a from FUZZ_LIB_SRC: a harness for another
-# parser adds its sources there.
+# parser adds its sources there. Its configuration is FUZZ_DIR's own stamp.
 # Every harness is also linked with $(CC) against the library and
 # tests/fuzz/replay.c (a cmocka main) as $(BUILD)/fuzz-replay/NAME, one of
 # the suites of make check: it replays the seeds and regress inputs.
@@ -267,51 +362,73 @@ FUZZ_LIB_OBJ := $(FUZZ_LIB_SRC:%.c=$(FUZZ_DIR)/obj/%.o)
 FUZZ_CFLAGS := -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -Isrc -g -O1 \
                -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined \
                $(PNG_CFLAGS)
+FUZZ_X86 := $(if $(filter x86_64-% amd64-%,$(shell $(FUZZ_CC) -dumpmachine 2>/dev/null)),-mavx2)
+# Only a make that builds or runs the harnesses plans (and stamps) them:
+# every other make would call FUZZ_CC (clang) for nothing.
+ifneq ($(filter fuzz fuzz-build fuzz-run $(FUZZ_DIR)/%,$(MAKECMDGOALS)),)
+CFG_fuzz := fuzz: $(FUZZ_CC) $(shell $(FUZZ_CC) -dumpversion 2>/dev/null) | $(FUZZ_CFLAGS) | $(FUZZ_X86) | $(PNG_LIBS)
+$(call fxd_stamp,$(FUZZ_DIR)/config/fuzz.stamp,CFG_fuzz)
+endif
 .PHONY: fuzz fuzz-build fuzz-run
 fuzz: fuzz-build
 	@FUZZ_SECONDS="$(FUZZ_SECONDS)" FUZZ_DIR="$(FUZZ_DIR)" FUZZ_FLAGS="$(FUZZ_FLAGS)" \
 	  sh tests/fuzz/run.sh $(FUZZ_BINS)
 fuzz-run: fuzz
 fuzz-build: $(FUZZ_BINS)
-$(FUZZ_DIR)/obj/src/core/remap_avx2.o: FUZZ_FILE_CFLAGS = $(if $(filter x86_64-% amd64-%,$(shell $(FUZZ_CC) -dumpmachine 2>/dev/null)),-mavx2)
-$(FUZZ_DIR)/obj/%.o: %.c $(wildcard include/fxdewarp/*.h src/*/*.h)
+$(FUZZ_DIR)/obj/src/core/remap_avx2.o: private FILE_CFLAGS = $(FUZZ_X86)
+$(FUZZ_LIB_OBJ): $(FUZZ_DIR)/obj/%.o: %.c $(FUZZ_DIR)/config/fuzz.stamp
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link $(FUZZ_FILE_CFLAGS) -c $< -o $@
+	@$(call msg,CC,$@)
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(FUZZ_DIR)/libfxdfuzz.a: $(FUZZ_LIB_OBJ)
-	rm -f $@
-	ar rcs $@ $^
-$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mapfix.h $(FUZZ_DIR)/libfxdfuzz.a
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $< $(FUZZ_DIR)/libfxdfuzz.a $(PNG_LIBS) -lm -o $@
+	@$(call msg,AR,$@)
+	$(Q)rm -f $@ && ar rcs $@ $^
+$(FUZZ_BINS): $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DIR)/libfxdfuzz.a $(FUZZ_DIR)/config/fuzz.stamp
+	@$(call msg,CCLD,$@)
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $(DEPFLAGS) $< $(FUZZ_DIR)/libfxdfuzz.a $(PNG_LIBS) -lm -o $@
 # The replay suites (host and cross builds, SANITIZE=1 too).
 FUZZ_REPLAY := $(FUZZ_HARNESS:tests/fuzz/%.c=$(BUILD)/fuzz-replay/%)
-TESTS += $(FUZZ_REPLAY)
+TESTS := $(TEST_BINS) $(FUZZ_REPLAY)
 tests: $(FUZZ_REPLAY)
-$(FUZZ_REPLAY:%=%.o): $(BUILD)/fuzz-replay/%.o: tests/fuzz/%.c tests/fuzz/fuzz_mapfix.h \
-                      $(wildcard include/fxdewarp/*.h tools/common/*.h)
+$(FUZZ_REPLAY:%=%.o): $(BUILD)/fuzz-replay/%.o: tests/fuzz/%.c $(CFG)/cc.stamp
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) $(PNG_CFLAGS) -c $< -o $@
-$(FUZZ_REPLAY:%=%-main.o): $(BUILD)/fuzz-replay/%-main.o: tests/fuzz/replay.c
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(FUZZ_REPLAY:%=%-main.o): $(BUILD)/fuzz-replay/%-main.o: tests/fuzz/replay.c $(CFG)/cc.stamp $(CFG)/cmocka.stamp
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -DFXD_FUZZ_NAME='"$*"' -c $< -o $@
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) -DFXD_FUZZ_NAME='"$*"' $(DEPFLAGS) -c $< -o $@
 $(FUZZ_REPLAY): $(BUILD)/fuzz-replay/%: $(BUILD)/fuzz-replay/%.o $(BUILD)/fuzz-replay/%-main.o \
-                $(TOOL_COMMON_OBJ) $(STATIC_LIB)
-	$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $@-main.o $(TOOL_COMMON_OBJ) $(STATIC_LIB) \
+                $(TOOL_COMMON_OBJ) $(STATIC_LIB) $(LINK_STAMPS) $(CFG)/cmocka.stamp
+	@$(call msg,LD,$@)
+	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) \
 	  $(CMOCKA_LIBS) $(LIBS) -lpthread
 # ---- end of fuzzing ---------------------------------------------------------
 
-# Installs cmocka when missing (as root), or prints the command to run.
+# ---- make check -------------------------------------------------------------
+# check-deps installs what the suites need when missing (as root), or prints
+# the command to run (scripts/ensure-deps.sh). check-run is a separate make so
+# that what check-deps installed (libv4l-dev, say) is seen when the build is
+# planned: its stamps then rebuild what the new package changes.
+# The suites find the tools through FXD_BIN. scripts/run-tests.sh lists every
+# skipped test at the end; with STRICT=1 a skip that tests/skips-allowed.txt
+# does not allow fails the run, and so does an optional part a suite needs
+# being off (PNG, V4L2, the OpenCV reference; on the host also OpenCV itself,
+# for fxd-bench's comparison).
+STRICT_NEED := PNG V4L2 LENS_CV $(if $(CROSS_COMPILE),,OPENCV)
+STRICT_OFF := $(foreach v,$(STRICT_NEED),$(if $(filter 1,$($(v))),,$(v)))
 check-deps:
 	@CC="$(CC)" CROSS_COMPILE="$(CROSS_COMPILE)" sh scripts/ensure-deps.sh cmocka
 
-# Runs every cmocka suite; tests that run tools find them through FXD_BIN.
-# check-run is a separate make so that what check-deps installed (a cross
-# compiler, say) is seen when the build is planned.
 check: check-deps
 	@$(MAKE) --no-print-directory check-run
 
 check-run: all
-	@FXD_BIN=$(BUILD)/bin FXD_RUNNER="$(RUNNER)" RUNNER="$(RUNNER)" \
-	  sh scripts/run-tests.sh $(TESTS)
+	@if [ "$(STRICT)" = 1 ] && [ -n "$(strip $(STRICT_OFF))" ]; then \
+	  echo "check: STRICT=1, but these optional parts are off: $(strip $(STRICT_OFF)) (make config shows why)" >&2; \
+	  exit 1; fi
+	@FXD_BIN=$(BUILD)/bin FXD_RUNNER="$(RUNNER)" RUNNER="$(RUNNER)" FXD_STRICT="$(STRICT)" \
+	  FXD_HOST_CC="$(CC) $(ARCH_CFLAGS)" sh scripts/run-tests.sh $(TESTS)
 
 # ---- valgrind and soak (host only) -------------------------------------------
 # make check-valgrind: the normal build (not SANITIZE: memcheck and ASan
@@ -386,11 +503,12 @@ golden:
 endif
 # ---- end of golden vectors -------------------------------------------------
 
-PCFILE := $(BUILD)/fxdewarp.pc
-$(PCFILE): FORCE
+# fxdewarp.pc: Libs.private names the optional libraries built in.
+$(PCFILE): $(CFG)/install.stamp $(CFG)/png.stamp $(CFG)/v4l2.stamp
 	@mkdir -p $(dir $@)
-	printf 'prefix=%s\nexec_prefix=$${prefix}\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fxdewarp\nDescription: Fixed-point fisheye dewarp\nVersion: %s\nLibs: -L$${libdir} -lfxdewarp\nLibs.private: %s -lm\nCflags: -I$${includedir}\n' \
-	  "$(PREFIX)" "$(VERSION)" "$(strip $(PNG_LIBS) $(V4L2_PC_LIBS))" > $@
+	@$(call msg,GEN,$@)
+	$(Q)printf 'prefix=%s\nexec_prefix=$${prefix}\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: fxdewarp\nDescription: Fixed-point fisheye dewarp\nVersion: %s\nLibs: -L$${libdir} -lfxdewarp\nLibs.private: %s -lm\nCflags: -I$${includedir}\n' \
+	  "$(PREFIX)" "$(VERSION)" "$(strip $(PNG_LIBS) $(V4L2_LIBS))" > $@
 
 install: lib tools $(PCFILE)
 	install -d $(DESTDIR)$(PREFIX)/include/fxdewarp $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
@@ -410,9 +528,6 @@ uninstall:
 clean:
 	rm -rf build out
 
-# FORCE is phony: under the bare .SECONDARY below, a missing plain FORCE
-# file would not make fxdewarp.pc be written again (PREFIX, libraries).
-.PHONY: FORCE
-FORCE:
-.SECONDARY:
+# Header dependencies (-MMD -MP) of everything built so far.
+-include $(wildcard $(BUILD)/*/*.d $(BUILD)/*/*/*.d $(BUILD)/*/*/*/*.d $(FUZZ_DIR)/*.d $(FUZZ_DIR)/obj/*/*/*.d)
 include mk/firmware.mk

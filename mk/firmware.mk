@@ -47,6 +47,9 @@ FW_ARCH_cortex-a7 ?= -mcpu=cortex-a7 -marm -mfloat-abi=soft
 FW_ARCH_aarch64 ?= -mgeneral-regs-only
 
 FW_SAVED_DEFAULT_GOAL := $(.DEFAULT_GOAL)
+ifndef fxd_stamp
+include mk/config.mk
+endif
 
 FW_DIR := build/firmware
 FW_SIMD := %_neon.c %_sse2.c %_avx2.c
@@ -66,13 +69,23 @@ FW_EXAMPLE_OBJ := $(FW_EXAMPLE_SRC:%.c=$(FW_DIR)/cortex-m4/%.o)
 FW_LD_SYMBOLS := _sidata _sdata _edata _sbss _ebss _estack
 
 # fw_target,T: the objects of target T and the rule that compiles them.
+# Each target's compiler and flags are its configuration stamp
+# (mk/config.mk): a changed FW_OPT or compiler rebuilds that target. Only a
+# make that builds firmware stamps them (FW_GOALS), so no other make calls
+# the cross compilers.
 define fw_target
 FW_OBJ_$(1) := $$(FW_SRC:%.c=$$(FW_DIR)/$(1)/%.o)
-$$(FW_DIR)/$(1)/%.o: %.c mk/firmware.mk
+$$(FW_DIR)/$(1)/%.o: %.c $$(FW_DIR)/$(1)/config/fw.stamp
 	@mkdir -p $$(dir $$@)
-	$$(FW_CROSS_$(1))gcc $$(FW_ARCH_$(1)) $$(FW_CFLAGS) -c $$< -o $$@
+	@$$(call msg,CC,$$@)
+	$$(Q)$$(FW_CROSS_$(1))gcc $$(FW_ARCH_$(1)) $$(FW_CFLAGS) -c $$< -o $$@
 -include $$(wildcard $$(FW_DIR)/$(1)/src/core/*.d $$(FW_DIR)/$(1)/examples/*.d)
+ifneq ($$(filter $$(FW_GOALS),$$(MAKECMDGOALS)),)
+FW_CFG_$(1) = fw: $$(FW_CROSS_$(1))gcc $$(shell $$(FW_CROSS_$(1))gcc -dumpversion 2>/dev/null) | $$(FW_ARCH_$(1)) | $$(FW_CFLAGS)
+$$(call fxd_stamp,$$(FW_DIR)/$(1)/config/fw.stamp,FW_CFG_$(1))
+endif
 endef
+FW_GOALS := firmware $(FW_TARGETS:%=firmware-%) $(FW_DIR)/%
 $(foreach t,$(FW_TARGETS),$(eval $(call fw_target,$(t))))
 
 # fw_check,T: the check of target T's core objects (a shell command).
@@ -95,7 +108,8 @@ fw_example_check = $(FW_PYTHON) scripts/firmware-check.py --target cortex-m4-exa
 FW_HAS_M4 := $(filter cortex-m4,$(FW_TARGETS))
 
 $(FW_EXAMPLE_ELF): $(FW_OBJ_cortex-m4) $(FW_EXAMPLE_OBJ) $(FW_EXAMPLE_LD)
-	$(FW_CROSS_cortex-m4)gcc $(FW_ARCH_cortex-m4) -nostdlib -T $(FW_EXAMPLE_LD) \
+	@$(call msg,LD,$@)
+	$(Q)$(FW_CROSS_cortex-m4)gcc $(FW_ARCH_cortex-m4) -nostdlib -T $(FW_EXAMPLE_LD) \
 	  -Wl,--gc-sections -Wl,-Map=$(FW_EXAMPLE_MAP) -o $@ \
 	  $(FW_OBJ_cortex-m4) $(FW_EXAMPLE_OBJ) -lc -lgcc
 

@@ -14,7 +14,10 @@
 #                and with pkg-config for the target
 #                (PKG_CONFIG_LIBDIR=/usr/lib/TRIPLET/pkgconfig:/usr/share/pkgconfig,
 #                TRIPLET = CROSS_COMPILE without its final '-'), plus the
-#                cross compiler, its libc, and qemu-user to run the tests
+#                cross compiler, its libc, and qemu-user to run the tests.
+#                Always the host's libopencv-dev and g++ as well: the
+#                OpenCV reference of test_lens_opencv runs on the build
+#                machine (and fxd-bench compares with cv::remap on the host)
 #   firmware  -> the bare-metal and aarch64 compilers `make firmware` uses
 #                (gcc-arm-none-eabi, libnewlib-arm-none-eabi,
 #                gcc-aarch64-linux-gnu) and python3
@@ -53,7 +56,9 @@ for what in "$@"; do
         || add "libcmocka-dev${arch:+:$arch}"
       command -v pkg-config >/dev/null 2>&1 || add pkg-config
       tpc --exists libv4l2 2>/dev/null || add "libv4l-dev${arch:+:$arch}"
-      tpc --exists libpng 2>/dev/null || add "libpng-dev${arch:+:$arch}" ;;
+      tpc --exists libpng 2>/dev/null || add "libpng-dev${arch:+:$arch}"
+      pkg-config --exists opencv4 2>/dev/null || add "libopencv-dev"
+      command -v g++ >/dev/null 2>&1 || add "g++" ;;
     firmware)
       command -v arm-none-eabi-gcc >/dev/null 2>&1 || add "gcc-arm-none-eabi"
       [ -f /usr/lib/arm-none-eabi/newlib/thumb/v7e-m/nofp/libc.a ] \

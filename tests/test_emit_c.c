@@ -7,12 +7,14 @@
  * committed example map (examples/example_map.c) is checked to be what
  * the emitter makes of its bytes, and examples/flash_frame.c to run.
  *
- * The compiler is $FXD_HOST_CC or "cc"; the library is $FXD_LIB or
- * <test binary>/../lib/libfxdewarp.a; the headers $FXD_INCLUDE or
- * <test binary>/../../../include (build/<triplet>/tests/ in the tree).
- * When the host compiler cannot build and run a program with that
- * library (none installed, or a cross build run under an emulator), those
- * tests are skipped with the reason printed.
+ * The compiler is $FXD_HOST_CC or "cc" (make check sets it to the build's
+ * own $(CC) and ARCH_CFLAGS, so a cross build compiles for its target), and
+ * the programs it builds run under $FXD_RUNNER (qemu-user for a cross
+ * build); the library is $FXD_LIB or <test binary>/../lib/libfxdewarp.a;
+ * the headers $FXD_INCLUDE or <test binary>/../../../include
+ * (build/<triplet>/tests/ in the tree). When that compiler cannot build and
+ * run a program with the library, those tests are skipped with the reason
+ * printed.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -190,7 +192,8 @@ static void emit_text_shape(void **state)
 
 typedef struct host {
     char dir[64];
-    char cc[256];
+    char cc[256];        /* FXD_HOST_CC: builds programs against the library */
+    char run[256];       /* FXD_RUNNER: runs them (qemu-user for a cross build) */
     char lib[PATH_LEN];
     char inc[PATH_LEN];
     char root[PATH_LEN]; /* the source tree (inc/..) */
@@ -297,6 +300,8 @@ static int host_setup(host *h)
     memset(h, 0, sizeof *h);
     env = getenv("FXD_HOST_CC");
     snprintf(h->cc, sizeof h->cc, "%s", env != NULL && env[0] != '\0' ? env : "cc");
+    env = getenv("FXD_RUNNER");
+    snprintf(h->run, sizeof h->run, "%s", env != NULL ? env : "");
     dir_of(bindir, sizeof bindir, g_argv0);
     env = getenv("FXD_LIB");
     if (env != NULL && env[0] != '\0')
@@ -325,11 +330,12 @@ static int host_setup(host *h)
                h->lib, h->inc);
         return 0;
     }
-    if (!shell_safe(h->lib) || !shell_safe(h->inc) || strchr(h->cc, '\'') != NULL) {
+    if (!shell_safe(h->lib) || !shell_safe(h->inc) || strchr(h->cc, '\'') != NULL ||
+        strchr(h->run, '\'') != NULL) {
         printf("[  SKIP    ] paths with a quote: %s, %s\n", h->lib, h->inc);
         return 0;
     }
-    snprintf(cmd, sizeof cmd, "command -v %s >/dev/null 2>&1", h->cc);
+    snprintf(cmd, sizeof cmd, "set -- %s; command -v \"$1\" >/dev/null 2>&1", h->cc);
     if (sh(cmd) != 0) {
         printf("[  SKIP    ] no host C compiler '%s' (set FXD_HOST_CC)\n", h->cc);
         return 0;
@@ -342,8 +348,8 @@ static int host_setup(host *h)
     P(log, sizeof log, h, "probe.log");
     snprintf(cmd, sizeof cmd,
              "%s -std=c99 %s -I'%s' -o '%s/probe' '%s' '%s' -lm >'%s' 2>&1 && "
-             "'%s/probe' >>'%s' 2>&1 && grep -q '^OK$' '%s'",
-             h->cc, h->san, h->inc, h->dir, src, h->lib, log, h->dir, log, log);
+             "%s '%s/probe' >>'%s' 2>&1 && grep -q '^OK$' '%s'",
+             h->cc, h->san, h->inc, h->dir, src, h->lib, log, h->run, h->dir, log, log);
     if (sh(cmd) != 0) {
         printf("[  SKIP    ] the host compiler '%s' cannot build and run a program with %s "
                "(no host compiler, or a cross build): %s\n", h->cc, h->lib, last_line(log, line,
@@ -439,7 +445,7 @@ static void emit_compiles_links_and_opens(void **state)
     if (sh(cmd) != 0)
         print_log(log);
     assert_int_equal(sh(cmd), 0);
-    snprintf(cmd, sizeof cmd, "'%s/prog' '%s' >'%s' 2>&1", h.dir, bin, runlog);
+    snprintf(cmd, sizeof cmd, "%s '%s/prog' '%s' >'%s' 2>&1", h.run, h.dir, bin, runlog);
     if (sh(cmd) != 0)
         print_log(runlog);
     assert_int_equal(sh(cmd), 0);
@@ -497,8 +503,8 @@ static void example_is_current_and_runs(void **state)
 
     /* The array's bytes, through a compiled program. */
     snprintf(cmd, sizeof cmd,
-             "%s -std=c99 -Wall -Wextra -o '%s/dump' '%s' '%s' >'%s' 2>&1 && '%s/dump' '%s' >>'%s' 2>&1",
-             h.cc, h.dir, dumpc, exmap, log, h.dir, bin, log);
+             "%s -std=c99 -Wall -Wextra -o '%s/dump' '%s' '%s' >'%s' 2>&1 && %s '%s/dump' '%s' >>'%s' 2>&1",
+             h.cc, h.dir, dumpc, exmap, log, h.run, h.dir, bin, log);
     if (sh(cmd) != 0)
         print_log(log);
     assert_int_equal(sh(cmd), 0);
@@ -520,8 +526,8 @@ static void example_is_current_and_runs(void **state)
     /* The example itself, on the host: main returns FXD_OK. */
     snprintf(cmd, sizeof cmd,
              "%s -std=c99 %s -Wall -Wextra -Werror -I'%s' -o '%s/example' '%s' '%s' '%s' -lm "
-             ">'%s' 2>&1 && '%s/example' >>'%s' 2>&1",
-             h.cc, h.san, h.inc, h.dir, exmain, exmap, h.lib, log, h.dir, log);
+             ">'%s' 2>&1 && %s '%s/example' >>'%s' 2>&1",
+             h.cc, h.san, h.inc, h.dir, exmain, exmap, h.lib, log, h.run, h.dir, log);
     if (sh(cmd) != 0)
         print_log(log);
     assert_int_equal(sh(cmd), 0);

@@ -1789,6 +1789,13 @@ static void test_exit_1_usage(void **state)
     assert_true(err_has("-m MAP is required"));
     assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("map.fxdmap"), "--threads", "0",
                               (char *)NULL), 1);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("map.fxdmap"), "-i", P("in.y4m"),
+                              P("in.pgm"), "-o", P("u.y4m"), (char *)NULL), 1);
+    assert_true(err_has("one input only, but it is given twice: -i '"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("map.fxdmap"), P("in.y4m"),
+                              P("in.pgm"), "-o", P("u.y4m"), (char *)NULL), 1);
+    assert_true(err_has("in.pgm' are both input arguments"));
+    assert_true(access(P("u.y4m"), F_OK) != 0);
     assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
 }
 

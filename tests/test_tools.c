@@ -116,6 +116,41 @@ static int count_entries(const char *dir, int all)
     return tr_count_entries(dir, all);
 }
 
+/* 1 when files a and b hold the same bytes (and both exist). */
+static int same_bytes(const char *a, const char *b)
+{
+    size_t la, lb;
+    uint8_t *x = slurp(a, &la), *y = slurp(b, &lb);
+    int r = x != NULL && y != NULL && la == lb && memcmp(x, y, la) == 0;
+    if (!r)
+        fprintf(stderr, "  (%s and %s differ)\n", a, b);
+    free(x);
+    free(y);
+    return r;
+}
+
+/* Run `cat in | tool ARGS... > out` through sh: stdin a real pipe. The
+ * tool's exit status (the pipeline's). */
+static int run_piped(const char *in, const char *out, const char *tool, ...)
+{
+    const char *argv[TR_MAX_ARGS + 24];
+    char toolpath[PATH_LEN];
+    const char *x;
+    va_list ap;
+    int n = 0;
+    argv[n++] = "sh";
+    argv[n++] = "-c";
+    argv[n++] = "cat \"$0\" | \"$@\"";
+    argv[n++] = in;
+    n = tr_tool_argv(&g_env, argv, n, toolpath, tool);
+    va_start(ap, tool);
+    while ((x = va_arg(ap, const char *)) != NULL && n < TR_MAX_ARGS + 22)
+        argv[n++] = x;
+    va_end(ap);
+    argv[n] = NULL;
+    return tr_wait(tr_spawn(argv, "/dev/null", out, P("stderr.txt")), 0);
+}
+
 /* ---- Library-side helpers ------------------------------------------------- */
 
 typedef struct loaded_map {
@@ -1889,6 +1924,73 @@ static void test_packed422_apply(void **state)
     free(raw);
 }
 
+/* fxd-apply takes its input as -i IN or as the one argument IN ('-' for
+ * stdin, as ffmpeg users type it): the same bytes either way; -i with an
+ * argument, or two arguments, is a usage error. */
+static void test_positional_input(void **state)
+{
+    (void)state;
+    NEED_BIN();
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("pi.ppm"), "--src",
+                              "64x48", "--ss", "1", "--y4m", P("pi.y4m"), "--frames", "3",
+                              "--chroma", "mpeg2", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("pi.fxdmap"), "--src",
+                              "64x48", "--out", "40x30", "--hfov", "120", "--chroma", "mpeg2",
+                              NULL), 0);
+
+    /* an image: -i IN, IN after the flags, IN before them */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.ppm"),
+                              "-o", P("pi_i.ppm"), NULL), 0);
+    check_image_remap(P("pi.fxdmap"), P("pi.ppm"), P("pi_i.ppm"), NULL);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.ppm"), "-o",
+                              P("pi_pos.ppm"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.ppm"), P("pi_pos.ppm")));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", P("pi.ppm"), "-m", P("pi.fxdmap"), "-o",
+                              P("pi_pos2.ppm"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.ppm"), P("pi_pos2.ppm")));
+
+    /* a Y4M stream: -i IN -o OUT, IN -o OUT, and '-' -o '-' through a pipe */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.y4m"),
+                              "-o", P("pi_i.y4m"), NULL), 0);
+    check_stream_remap(P("pi.fxdmap"), P("pi.y4m"), P("pi_i.y4m"), 3, FXD_Y4M_420MPEG2);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.y4m"), "-o",
+                              P("pi_pos.y4m"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_pos.y4m")));
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_dash.y4m"), "fxd-apply", "-m", P("pi.fxdmap"),
+                               "-", "-o", "-", NULL), 0);
+    assert_true(err_has("fxd-apply: 3 frames in, 3 frames out"));
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_dash.y4m")));
+    /* '-i -' as before, and '-' after '--' */
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_idash.y4m"), "fxd-apply", "-m",
+                               P("pi.fxdmap"), "-i", "-", "-o", "-", NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_idash.y4m")));
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_ddash.y4m"), "fxd-apply", "-m",
+                               P("pi.fxdmap"), "-o", "-", "--", "-", NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_ddash.y4m")));
+
+    /* -i and an argument (in either order), two arguments: exit 1, why, no output */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.y4m"),
+                              P("pi.ppm"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("fxd-apply: one input only, but it is given twice: -i '"));
+    assert_true(err_has("pi.y4m' and the argument '"));
+    assert_true(err_has("Try 'fxd-apply --help'."));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-", "-i",
+                              P("pi.y4m"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("given twice"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.y4m"),
+                              P("pi.ppm"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("fxd-apply: one input only, but '"));
+    assert_true(err_has("are both input arguments"));
+    assert_true(err_has("Try 'fxd-apply --help'."));
+    assert_false(exists(P("pi_bad.y4m")));
+    assert_int_equal(count_entries(g_dir, 0), 0);
+
+    /* the help says so */
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-apply", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "[-i IN | IN]"));
+    assert_true(file_has(P("help.txt"), "fxd-apply -m v.fxdmap - -o -"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1917,6 +2019,7 @@ int main(void)
         cmocka_unit_test(test_detect_preview),
         cmocka_unit_test(test_lens_view_help),
         cmocka_unit_test(test_packed422_apply),
+        cmocka_unit_test(test_positional_input),
     };
     return cmocka_run_group_tests_name("tools", tests, group_setup, group_teardown);
 }

@@ -1,7 +1,7 @@
 /*
  * fxd-apply - dewarp images and Y4M streams through a map.
  *
- *   fxd-apply -m view.fxdmap [-i IN] [-o OUT]
+ *   fxd-apply -m view.fxdmap [-i IN | IN] [-o OUT]
  *
  * The input kind is taken from its first byte ('Y' of "YUV4MPEG2", 'P' of
  * P5/P6, 0x89 of the PNG signature), peeked with getc/ungetc so that stdin
@@ -38,13 +38,15 @@
 #define PROGRESS_PERIOD 0.25 /* seconds between tty status updates */
 
 static const char help_text[] =
-    "Usage: fxd-apply -m MAP [-i IN] [-o OUT] [--src-format yuyv|uyvy] [--fill V0,V1,V2[,V3]]\n"
-    "                 [--threads N] [--quiet]\n"
+    "Usage: fxd-apply -m MAP [-i IN | IN] [-o OUT] [--src-format yuyv|uyvy]\n"
+    "                 [--fill V0,V1,V2[,V3]] [--threads N] [--quiet]\n"
     "\n"
     "Dewarp an image or a Y4M video stream through a map made by fxd-map.\n"
     "\n"
     "  -m, --map MAP        the map file (required)\n"
     "  -i, --input IN       input file, '-' for stdin (default '-')\n"
+    "  IN                   the same, as an argument (IN or '-'); one input only:\n"
+    "                       -i IN or IN, not both, and not two arguments\n"
     "  -o, --output OUT     output file, '-' for stdout (default '-')\n"
     "  --src-format FMT     yuyv or uyvy: the input is raw packed 4:2:2 frames\n"
     "                       (4 * ceil(W/2) bytes a row, H rows, back to back, no\n"
@@ -82,6 +84,7 @@ static const char help_text[] =
     "\n"
     "Examples:\n"
     "  fxd-apply -m view.fxdmap -i fisheye.png -o view.png\n"
+    "  fxd-apply -m view.fxdmap fisheye.png -o view.png\n"
     "  fxd-apply -m view.fxdmap -i clip.y4m -o view.y4m --threads 2\n"
     "  fxd-map gen --src 1280x960 --fov 180 --out 1280x720 --chroma 422 -o cam.fxdmap\n"
     "  fxd-apply -m cam.fxdmap --src-format yuyv -i cam.yuyv -o view.yuyv\n"
@@ -89,7 +92,7 @@ static const char help_text[] =
     "    --src-format yuyv | ffmpeg -f rawvideo -pix_fmt yuyv422 -s 1280x720 -i - out.mp4\n"
     "  fxd-map --src 1920x1080 --fov 180 --out 1280x720 --chroma mpeg2 -o v.fxdmap\n"
     "  ffmpeg -i in.mp4 -pix_fmt yuv420p -f yuv4mpegpipe - \\\n"
-    "    | fxd-apply -m v.fxdmap | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
+    "    | fxd-apply -m v.fxdmap - -o - | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
     "\n";
 
 enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP, F_SRC_FORMAT };
@@ -550,7 +553,7 @@ int main(int argc, char **argv)
 {
     apply_ctx c;
     tool_args a;
-    const char *v;
+    const char *v, *in_flag = NULL, *in_arg = NULL;
     uint8_t *mapbuf = NULL;
     size_t maplen;
     FILE *fp;
@@ -558,20 +561,24 @@ int main(int argc, char **argv)
 
     tool_set_name("fxd-apply", "fxd-apply");
     memset(&c, 0, sizeof c);
-    c.in_path = "-";
     c.out_path = "-";
     c.threads = 1;
     tool_args_init(&a, argc, argv, 1);
     while ((id = tool_args_next(&a, flags, &v)) != TOOL_ARG_END) {
         switch (id) {
         case TOOL_ARG_BAD: return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL: return tool_usage("unexpected argument '%s'", v);
+        case TOOL_ARG_POSITIONAL:
+            if (in_arg != NULL)
+                return tool_usage("one input only, but '%s' and '%s' are both input arguments",
+                                  in_arg, v);
+            in_arg = v;
+            break;
         case F_HELP:
             fputs(help_text, stdout);
             fputs(tool_exit_codes_help, stdout);
             return TOOL_EXIT_OK;
         case F_MAP: c.map_path = v; break;
-        case F_INPUT: c.in_path = v; break;
+        case F_INPUT: in_flag = v; break;
         case F_OUTPUT: c.out_path = v; break;
         case F_QUIET: c.quiet = 1; break;
         case F_SRC_FORMAT: {
@@ -595,6 +602,10 @@ int main(int argc, char **argv)
         default: return tool_usage("unexpected option");
         }
     }
+    if (in_flag != NULL && in_arg != NULL)
+        return tool_usage("one input only, but it is given twice: -i '%s' and the argument "
+                          "'%s' (give -i IN or IN)", in_flag, in_arg);
+    c.in_path = in_arg != NULL ? in_arg : in_flag != NULL ? in_flag : "-";
     if (c.map_path == NULL)
         return tool_usage("-m MAP is required");
     if (c.out_path[0] == '\0' || c.in_path[0] == '\0')

@@ -1242,7 +1242,11 @@ int main(int argc, char **argv)
         rc = 0;
         switch (id) {
         case TOOL_ARG_BAD: return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL: return tool_usage("unexpected argument '%s'", v);
+        case TOOL_ARG_POSITIONAL:
+            /* No input argument: '-' cannot be a camera, and a device path
+             * alone would not say whether it is the capture or the output. */
+            return tool_usage("unexpected argument '%s' (the capture device is -d DEV, the "
+                              "output -o OUT)", v);
         case F_HELP:
             fputs(help_text, stdout);
             fputs(tool_lens_help, stdout);

@@ -319,6 +319,7 @@ static void test_native_nv12(void **state)
 
 static void test_native_grey(void **state)
 {
+    frames f;
     (void)state;
     SKIP_IF_NEEDED();
     make_dev("grey.dev", "formats=GREY\nsize=192x144\ny4m=%s", P("gsrc.y4m"));
@@ -326,6 +327,19 @@ static void test_native_grey(void **state)
                              "--frames", "6"), 0);
     assert_true(err_has("GREY (native)"));
     check_frames(P("o2.y4m"), P("refg.y4m"), 6);
+    /* A pixel with no source (a 150-degree view of a 120-degree lens: the
+     * corners) is video-range black, Y 16, as fxd-apply fills Cmono. */
+    assert_int_equal(run_tool("fxd-map", "--src", "192x144", "--fov", "120", "--out", "160x120",
+                              "--hfov", "150", "-o", P("gw.fxdmap"), (char *)NULL), 0);
+    assert_int_equal(run_tool("fxd-apply", "-m", P("gw.fxdmap"), "-i", P("gsrc.y4m"), "-o",
+                              P("refgw.y4m"), (char *)NULL), 0);
+    assert_int_equal(RUN_CAM("-m", P("gw.fxdmap"), "-d", P("grey.dev"), "-o", P("o2w.y4m"),
+                             "--frames", "3"), 0);
+    check_frames(P("o2w.y4m"), P("refgw.y4m"), 3);
+    read_frames(P("o2w.y4m"), &f);
+    assert_int_equal(f.hdr.chroma, FXD_Y4M_MONO);
+    assert_int_equal(f.data[0], 16);
+    free(f.data);
 }
 
 static void test_converted_yuyv(void **state)

@@ -212,7 +212,9 @@ static unsigned read_stamp(const uint8_t *y, uint32_t w)
 }
 
 /* Check a dewarped stream against the input stream: header, frame count,
- * stamps of the input, and each output frame against the in-process remap. */
+ * stamps of the input, and each output frame against the in-process remap
+ * with fxd-apply's default stream fill, video-range black (Y 16, U = V =
+ * 128; for Cmono too, where fxd_fill_default(GRAY8) would be 0). */
 static void check_stream_remap(const char *map_path, const char *in_path, const char *out_path,
                                unsigned expect_frames, fxd_y4m_chroma chroma)
 {
@@ -222,6 +224,7 @@ static void check_stream_remap(const char *map_path, const char *in_path, const 
     uint8_t *ib, *ob, *rb;
     unsigned k;
     fxd_pixfmt fmt = fxd_y4m_pixfmt(chroma);
+    const fxd_fill video_black = {{16, 128, 128, 0}};
 
     load_map(&m, map_path);
     fi = fopen(in_path, "rb");
@@ -259,7 +262,7 @@ static void check_stream_remap(const char *map_path, const char *in_path, const 
         assert_int_equal(fxd_image_wrap_packed(&di, fmt, ro.hdr.width, ro.hdr.height, rb),
                          FXD_OK);
         cs = fxd_image_const(&si);
-        assert_int_equal(fxd_remap_frame(&m.map, &cs, &di, NULL), FXD_OK);
+        assert_int_equal(fxd_remap_frame(&m.map, &cs, &di, &video_black), FXD_OK);
         assert_memory_equal(ob, rb, ro.frame_bytes);           /* output frame k */
     }
     assert_int_equal(fxd_y4m_read_frame(&ri, ib), FXD_E_EOF);
@@ -523,6 +526,90 @@ static void test_y4m_mono(void **state)
     (void)state;
     NEED_BIN();
     one_siting("mono", "none", FXD_Y4M_MONO);
+}
+
+/* A Cmono stream is video range: an output pixel with no source gets Y 16
+ * by default (as the 4:2:0 streams' Y), not the 0 of a gray image. */
+static void test_mono_default_fill(void **state)
+{
+    loaded_map m;
+    FILE *fp;
+    fxd_y4m_reader r;
+    fxd_host_image img;
+    fxd_image si, d0, d16;
+    fxd_const_image cs;
+    const fxd_fill black0 = {{0, 0, 0, 0}}, black16 = {{16, 0, 0, 0}};
+    uint8_t *in, *out, *r0, *r16;
+    size_t i, nofill = 0;
+    (void)state;
+    NEED_BIN();
+    /* a 150-degree view of a 120-degree lens: the corners have no source */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("mf.fxdmap"), "--src",
+                              "64x48", "--fov", "120", "--out", "40x30", "--hfov", "150", NULL),
+                     0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--y4m", P("mf.y4m"), "--frames",
+                              "2", "--chroma", "mono", "--src", "64x48", "--ss", "1", "-o",
+                              P("mf.pgm"), "--gray", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.y4m"),
+                              "-o", P("mf_out.y4m"), NULL), 0);
+    check_stream_remap(P("mf.fxdmap"), P("mf.y4m"), P("mf_out.y4m"), 2, FXD_Y4M_MONO);
+
+    /* the pixels with no source are those where fill 0 and fill 16 differ */
+    load_map(&m, P("mf.fxdmap"));
+    fp = fopen(P("mf.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    in = malloc(r.frame_bytes);
+    assert_non_null(in);
+    assert_int_equal(fxd_y4m_read_frame(&r, in), FXD_OK);
+    fclose(fp);
+    r0 = malloc(40 * 30);
+    r16 = malloc(40 * 30);
+    out = malloc(40 * 30);
+    assert_true(r0 && r16 && out);
+    assert_int_equal(fxd_image_wrap_packed(&si, FXD_PIX_GRAY8, 64, 48, in), FXD_OK);
+    assert_int_equal(fxd_image_wrap_packed(&d0, FXD_PIX_GRAY8, 40, 30, r0), FXD_OK);
+    assert_int_equal(fxd_image_wrap_packed(&d16, FXD_PIX_GRAY8, 40, 30, r16), FXD_OK);
+    cs = fxd_image_const(&si);
+    assert_int_equal(fxd_remap_frame(&m.map, &cs, &d0, &black0), FXD_OK);
+    assert_int_equal(fxd_remap_frame(&m.map, &cs, &d16, &black16), FXD_OK);
+    fp = fopen(P("mf_out.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    assert_int_equal(r.hdr.chroma, FXD_Y4M_MONO);
+    assert_int_equal(r.frame_bytes, 40 * 30);
+    assert_int_equal(fxd_y4m_read_frame(&r, out), FXD_OK);
+    fclose(fp);
+    for (i = 0; i < 40 * 30; i++) {
+        if (r0[i] != r16[i]) {
+            nofill++;
+            assert_int_equal(out[i], 16);
+        }
+    }
+    assert_true(nofill > 0);
+    assert_int_equal(r0[0], 0);    /* the corner has no source */
+    assert_int_equal(out[0], 16);
+    free_map(&m);
+
+    /* --fill still sets it; a gray image (full range) keeps its black 0 */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.y4m"),
+                              "-o", P("mf_fill.y4m"), "--fill", "40,128,128", NULL), 0);
+    fp = fopen(P("mf_fill.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    assert_int_equal(fxd_y4m_read_frame(&r, out), FXD_OK);
+    fclose(fp);
+    assert_int_equal(out[0], 40);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.pgm"),
+                              "-o", P("mf_out.pgm"), NULL), 0);
+    assert_int_equal(fxd_image_load(P("mf_out.pgm"), &img), FXD_OK);
+    assert_int_equal(img.fmt, FXD_PIX_GRAY8);
+    assert_int_equal(img.data[0], 0);
+    fxd_host_image_free(&img);
+    free(in);
+    free(out);
+    free(r0);
+    free(r16);
 }
 
 static void test_siting_mismatch(void **state)
@@ -2001,6 +2088,7 @@ int main(void)
         cmocka_unit_test(test_y4m_mpeg2),
         cmocka_unit_test(test_y4m_paldv),
         cmocka_unit_test(test_y4m_mono),
+        cmocka_unit_test(test_mono_default_fill),
         cmocka_unit_test(test_siting_mismatch),
         cmocka_unit_test(test_size_mismatch),
         cmocka_unit_test(test_truncated_stream),

@@ -57,15 +57,17 @@ static const char help_text[] =
     "                       fill Y.\n"
     "  --fill V0,V1,V2[,V3] values (0..255) for output pixels with no source:\n"
     "                       R,G,B[,A] for images (gray uses V0), Y,U,V for Y4M\n"
-    "                       and raw 4:2:2\n"
-    "                       (default black: 0,0,0 with alpha 255; Y4M 16,128,128)\n"
+    "                       and raw 4:2:2 (Cmono uses V0)\n"
+    "                       (default black: images 0,0,0 with alpha 255, gray 0;\n"
+    "                       Y4M, Cmono included, and raw 4:2:2 16,128,128)\n"
     "  --threads N          remap each image or frame as N row bands on N threads\n"
     "                       (1..256, default 1); the output is the same for any N\n"
     "  -q, --quiet          no status or summary on stderr (errors still print)\n"
     "  -h, --help           this help\n"
     "\n"
     "Input kind is detected from the content:\n"
-    "  YUV4MPEG2            a Y4M stream: Cmono frames are remapped as gray,\n"
+    "  YUV4MPEG2            a Y4M stream, BT.601 video range (Cmono too: its Y\n"
+    "                       black is 16): Cmono frames are remapped as gray,\n"
     "                       C420jpeg / C420mpeg2 / C420paldv (and bare C420 =\n"
     "                       jpeg) as I420. A 4:2:0 stream needs a map made with\n"
     "                       the same chroma siting (fxd-map --chroma jpeg|mpeg2|\n"
@@ -130,9 +132,11 @@ static const char *out_name(const apply_ctx *c)
     return is_stdio(c->out_path) ? "stdout" : c->out_path;
 }
 
-static fxd_fill make_fill(const apply_ctx *c, fxd_pixfmt fmt)
+/* The --fill values over `f`, the default: fxd_fill_default() for an
+ * image, pix_fill_video() for a stream (a Cmono stream's Y is video range:
+ * 16, not the 0 of a gray image). */
+static fxd_fill make_fill(const apply_ctx *c, fxd_fill f)
 {
-    fxd_fill f = fxd_fill_default(fmt);
     unsigned i;
     for (i = 0; i < c->fill_n; i++)
         f.v[i] = c->fill_v[i];
@@ -219,7 +223,7 @@ static int apply_image(apply_ctx *c, FILE *fp)
     view = fxd_host_image_view(&in);
     src = fxd_image_const(&view);
     view = fxd_host_image_view(&out);
-    fill = make_fill(c, in.fmt);
+    fill = make_fill(c, fxd_fill_default(in.fmt));
     st = bands_remap(c->pool, &c->map, &src, &view, &fill);
     fxd_host_image_free(&in);
     if (st != FXD_OK) {
@@ -344,7 +348,7 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
     oh = r.hdr;
     oh.width = c->map.out_width;
     oh.height = c->map.out_height;
-    fill = make_fill(c, fmt);
+    fill = make_fill(c, pix_fill_video());
 
     st = fxd_atomic_open(&af, c->out_path);
     if (st != FXD_OK)
@@ -465,7 +469,7 @@ static int apply_raw(apply_ctx *c, FILE *fp)
                          : "a 4:2:0 one");
     if (ib == 0u || ob == 0u)
         return tool_fail(TOOL_EXIT_INTERNAL, "frame size overflows");
-    fill = make_fill(c, fmt);
+    fill = make_fill(c, pix_fill_video());
     ibuf = malloc(ib);
     obuf = malloc(ob);
     if (ibuf == NULL || obuf == NULL) {

@@ -46,6 +46,7 @@
 
 #include "common/bands.h"
 #include "common/lensargs.h"
+#include "common/pixconv.h"
 #include "common/ptz.h"
 #include "common/tool.h"
 
@@ -94,6 +95,7 @@ static const char help_text[] =
     "                       Y plane); for a map with 4:2:2 chroma (fxd-map --chroma\n"
     "                       422) the device's own YUYV, else UYVY, remapped natively\n"
     "  --fill V0,V1,V2      Y,U,V (0..255) for output pixels with no source\n"
+    "                       (default 16,128,128, video-range black; gray: Y 16)\n"
     "  --drop-late          when a newer frame is already waiting, skip the older\n"
     "                       one (counted as a tool drop) to keep latency low\n"
     "  --status             print the status line even when stderr is no terminal\n"
@@ -888,7 +890,7 @@ static int run(cam_opts *o)
                 gray ? "gray" : is422 ? "4:2:2" : "4:2:0", (unsigned)o->threads,
                 o->threads == 1 ? "" : "s");
 
-    fill = fxd_fill_default(ofmt);
+    fill = pix_fill_video(); /* GREY too: its Y is video range, as the snapshots take it */
     for (i = 0; i < o->fill_n && i < 3; i++)
         fill.v[i] = o->fill_v[i];
 

@@ -32,6 +32,12 @@ void pix_rgba_to_rgb24(const uint8_t *src, size_t src_stride,
     }
 }
 
+fxd_fill pix_fill_video(void)
+{
+    fxd_fill f = {{16, 128, 128, 0}};
+    return f;
+}
+
 static uint8_t luma_video(const uint8_t *p)
 {
     /* Q0.8 weights, +128 >> 8, then the video-range offset 16 */

@@ -45,6 +45,15 @@ void pix_rgb24_to_y(const uint8_t *rgb, uint32_t w, uint32_t h, uint8_t *y);
 void pix_rgb24_to_i420(const uint8_t *rgb, uint32_t w, uint32_t h,
                        fxd_chroma_siting siting, uint8_t *yuv);
 
+/**
+ * Black of a BT.601 video-range frame, whatever its pixel format: Y = 16,
+ * U = V = 128 (v[3] 0). Every stream the tools carry is video range: Y4M
+ * (Cmono as well as 4:2:0: pix_rgb24_to_y), raw YUYV/UYVY, and a camera's
+ * NV12, YU12, GREY, YUYV or UYVY. fxd_fill_default() differs only for
+ * GRAY8, where it gives 0, the black of a full-range gray image (PGM, PNG).
+ */
+fxd_fill pix_fill_video(void);
+
 /** Bits the frame stamp holds on a frame of width w (at most 16). */
 unsigned pix_stamp_bits(uint32_t w);
 

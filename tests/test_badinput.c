@@ -1555,6 +1555,16 @@ static void test_st_unsupported(void **state)
         static const uint8_t sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n' };
         EXPECT_ST(fxd_png_decode(sig, sizeof sig, &hi), FXD_E_UNSUPPORTED, "no libpng");
     }
+    /* A tile plan for a packed 4:2:2 map: none yet. */
+    {
+        mapbuf m = make_dense(FXD_KIND_COORD, 5, FXD_EFMT_COORD_U16, FXD_SITING_422);
+        uint8_t *t = NULL;
+        size_t tl = 0;
+        EXPECT_ST(fxd_map_add_tiles(m.b, m.len, 4, 2, &t, &tl), FXD_E_UNSUPPORTED,
+                  "4:2:2 tile plan");
+        assert_null(t);
+        free(m.b);
+    }
 }
 
 static void test_st_model(void **state)
@@ -1796,6 +1806,20 @@ static void test_exit_1_usage(void **state)
                               P("in.pgm"), "-o", P("u.y4m"), (char *)NULL), 1);
     assert_true(err_has("in.pgm' are both input arguments"));
     assert_true(access(P("u.y4m"), F_OK) != 0);
+    /* a tile plan for a packed 4:2:2 map, made or added: none yet */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "--src", "48x36", "--out", "32x24",
+                              "--chroma", "422", "--tile-plan", "16x8", "-o", P("u.fxdmap"),
+                              (char *)NULL), 1);
+    assert_true(err_has("fxd-map: --tile-plan: packed 4:2:2 maps (--chroma 422) have no tile "
+                        "plans yet"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "--src", "48x36", "--out", "32x24",
+                              "--chroma", "422", "-o", P("u422.fxdmap"), (char *)NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "tiles", P("u422.fxdmap"), "--tile-plan",
+                              "16x8", "-o", P("u.fxdmap"), (char *)NULL), 1);
+    assert_true(err_has("fxd-map: --tile-plan: packed 4:2:2 maps (--chroma 422) have no tile "
+                        "plans yet"));
+    assert_true(access(P("u.fxdmap"), F_OK) != 0);
+    assert_int_equal(unlink(P("u422.fxdmap")), 0);
     assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
 }
 

@@ -597,6 +597,22 @@ static void test_arguments(void **state)
     assert_int_equal(fxd_map_add_tiles(map, len, 16, 46, &out, &tlen), FXD_E_ARG);
     assert_int_equal(fxd_map_add_tiles(map, 10, 16, 8, &out, &tlen), FXD_E_MAP_TRUNCATED);
     assert_null(out);
+    /* packed 4:2:2 has no tile plans (yet): refused, not a map that
+     * fxd_map_open would refuse */
+    {
+        fxd_mapgen_opts go = fxd_mapgen_opts_default();
+        fxd_lens_view lv;
+        uint8_t *m422 = NULL;
+        size_t l422 = 0;
+        lv.lens = &lc.lens;
+        lv.view = &lc.view;
+        go.siting = FXD_SITING_422;
+        assert_int_equal(fxd_mapgen_build(61, 45, 97, 81, fxd_lens_view_coord, &lv, &go, &m422,
+                                          &l422), FXD_OK);
+        assert_int_equal(fxd_map_add_tiles(m422, l422, 16, 8, &out, &tlen), FXD_E_UNSUPPORTED);
+        assert_null(out);
+        free(m422);
+    }
 
     /* the busiest tile in the middle */
     t = m.full.tiles_x * (m.full.tiles_y / 2u) + m.full.tiles_x / 2u;
@@ -825,6 +841,55 @@ static void test_tool(void **state)
     assert_int_equal(access(x, F_OK), -1);
 }
 
+/* fxd-map gen --chroma 422 --tile-plan and fxd-map tiles on a 4:2:2 map:
+ * a usage error (exit 1) saying why, no output, not the internal error
+ * (exit 6) of a plan the reader refuses. */
+static void test_tool_no_422_plan(void **state)
+{
+    static const char why[] =
+        "fxd-map: --tile-plan: packed 4:2:2 maps (--chroma 422) have no tile plans yet";
+    static const char *const names[4] = { "p422.fxdmap", "x422.fxdmap", "stderr.txt",
+                                          "help.txt" };
+    char paths[4][TR_PATH_LEN];
+    const char *m = paths[0], *x = paths[1], *err = paths[2], *help = paths[3];
+    unsigned i;
+    (void)state;
+    if (g_env.bin == NULL)
+        skip();
+    for (i = 0; i < 4; i++)
+        snprintf(paths[i], TR_PATH_LEN, "%s/%s", g_env.dir, names[i]);
+    assert_int_equal(run_tool(NULL, "fxd-map", "gen", "-o", x, "--src", "64x48", "--out",
+                              "32x16", "--chroma", "422", "--tile-plan", "16x8", NULL),
+                     1);
+    assert_true(tr_file_has(err, why));
+    assert_true(tr_file_has(err, "Try 'fxd-map gen --help'."));
+    assert_int_equal(run_tool(NULL, "fxd-map", "gen", "-o", x, "--src", "64x48", "--out",
+                              "32x16", "--chroma", "422", "--kind", "mesh", "--mesh-step", "3",
+                              "--tile-plan", "16x8", NULL),
+                     1);
+    assert_true(tr_file_has(err, why));
+    assert_int_equal(access(x, F_OK), -1);
+
+    assert_int_equal(run_tool(NULL, "fxd-map", "gen", "-o", m, "--src", "64x48", "--out",
+                              "32x16", "--chroma", "422", NULL),
+                     0);
+    assert_int_equal(run_tool(NULL, "fxd-map", "tiles", m, "--tile-plan", "16x8", "-o", x, NULL),
+                     1);
+    assert_true(tr_file_has(err, why));
+    assert_true(tr_file_has(err, "Try 'fxd-map tiles --help'."));
+    assert_int_equal(access(x, F_OK), -1);
+    /* -o the map itself: left as it was */
+    assert_int_equal(run_tool(NULL, "fxd-map", "tiles", m, "--tile-plan", "16x8", "-o", m, NULL),
+                     1);
+    assert_int_equal(run_tool(NULL, "fxd-map", "info", m, NULL), 0);
+    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+
+    assert_int_equal(run_tool(help, "fxd-map", "tiles", "--help", NULL), 0);
+    assert_true(tr_file_has(help, "4:2:2 map (fxd-map gen --chroma 422) has no tile plans yet"));
+    assert_int_equal(run_tool(help, "fxd-map", "gen", "--help", NULL), 0);
+    assert_true(tr_file_has(help, "packed 4:2:2 maps, --chroma 422, have no"));
+}
+
 static int group_setup(void **state)
 {
     (void)state;
@@ -850,6 +915,7 @@ int main(void)
         cmocka_unit_test(test_arguments),
         cmocka_unit_test(test_case_a),
         cmocka_unit_test(test_tool),
+        cmocka_unit_test(test_tool_no_422_plan),
     };
     return cmocka_run_group_tests_name("tiles", tests, group_setup, group_teardown);
 }

@@ -162,7 +162,8 @@ static const char help_gen[] =
     "  --tile-plan WxH      add a tile plan for WxH output tiles: the source\n"
     "                       rectangle each tile reads, for firmware that remaps a\n"
     "                       frame tile by tile from a small buffer (with chroma: W\n"
-    "                       and H even) (see 'fxd-map tiles --help')\n"
+    "                       and H even; packed 4:2:2 maps, --chroma 422, have no\n"
+    "                       tile plans yet) (see 'fxd-map tiles --help')\n"
     "  -h, --help           this help\n"
     "\n"
     "The map records how it was made (tool, command line, lens, the lens file\n"
@@ -215,8 +216,9 @@ static const char help_tiles[] =
     "that rectangle into a small buffer (DMA into SRAM) and remaps the tile\n"
     "from it with fxd_remap_tile(), getting the bytes of the whole-frame path.\n"
     "The plan's largest rectangle is the buffer size a tile needs. A map with\n"
-    "a chroma plane needs even W and H (the chroma tile is W/2 x H/2). Readers\n"
-    "that predate tile plans skip them. docs/mapfile.md, \"Tile plans\".\n"
+    "a chroma plane needs even W and H (the chroma tile is W/2 x H/2). A packed\n"
+    "4:2:2 map (fxd-map gen --chroma 422) has no tile plans yet: refused, exit 1.\n"
+    "Readers that predate tile plans skip them. docs/mapfile.md, \"Tile plans\".\n"
     "\n"
     "  --tile-plan WxH      output tile size (required)\n"
     "  -o, --output OUT     the map to write ('-' for stdout; may be MAP itself)\n"
@@ -916,6 +918,13 @@ static void print_plans(FILE *f, const char *prefix, const fxd_map *map)
     }
 }
 
+/* gen --chroma 422 --tile-plan and tiles on a 4:2:2 map: refused up front
+ * (exit 1), as fxd_map_add_tiles refuses them (FXD_E_UNSUPPORTED). */
+static int no_plan_422(void)
+{
+    return tool_usage("--tile-plan: packed 4:2:2 maps (--chroma 422) have no tile plans yet");
+}
+
 /* Replace *buf (a built or loaded map) by the map with a tile plan of
  * tw x th output tiles. */
 static int add_plan(uint8_t **buf, size_t *len, uint32_t tw, uint32_t th)
@@ -923,6 +932,11 @@ static int add_plan(uint8_t **buf, size_t *len, uint32_t tw, uint32_t th)
     uint8_t *tb = NULL;
     size_t tl = 0;
     int st = fxd_map_add_tiles(*buf, *len, tw, th, &tb, &tl);
+    if (st == FXD_E_UNSUPPORTED) {
+        free(*buf);
+        *buf = NULL;
+        return no_plan_422();
+    }
     if (st == FXD_E_ARG) {
         fxd_map m;
         int chroma = fxd_map_open(&m, *buf, *len) == FXD_OK && m.chroma.type != 0u;
@@ -1079,6 +1093,8 @@ static int cmd_gen(int argc, char **argv, int first)
                           format_names[format]);
     if ((have_tol || have_step) && kind != KIND_MESH)
         return tool_usage("--mesh-tolerance and --mesh-step go with --kind mesh");
+    if (tile_w != 0u && FXD_SITING_IS_422(siting_values[siting]))
+        return no_plan_422();
     if (have_tol && have_step)
         return tool_usage("give --mesh-tolerance or --mesh-step, not both");
     if (have_tol && !(mesh_tol > 0.0 && mesh_tol < 1e6))
@@ -1459,6 +1475,10 @@ static int cmd_tiles(int argc, char **argv, int first)
     rc = tool_load_map(path, &map, &buf, &len);
     if (rc != TOOL_EXIT_OK)
         return rc;
+    if (FXD_SITING_IS_422(map.chroma_siting)) {
+        free(buf);
+        return no_plan_422();
+    }
     rc = add_plan(&buf, &len, tw, th);
     if (rc != TOOL_EXIT_OK)
         return rc;

@@ -588,9 +588,10 @@ int fxd_mapgen_layout(const fxd_lens *lens, const fxd_layout *layout,
  * replaced; every other section is kept as it is.
  * @param map  a valid map, aligned to FXD_MAP_ALIGN
  * @param out  receives a malloc'ed buffer (free() it), aligned to FXD_MAP_ALIGN
- * @return FXD_OK; fxd_map_open's status for a bad map; FXD_E_ARG (tile size
- *         0, above the output size or odd with chroma); FXD_E_OVERFLOW;
- *         FXD_E_NOMEM
+ * @return FXD_OK; fxd_map_open's status for a bad map; FXD_E_UNSUPPORTED
+ *         for a packed 4:2:2 map (siting FXD_SITING_422: no tile plans
+ *         yet); FXD_E_ARG (tile size 0, above the output size or odd with
+ *         chroma); FXD_E_OVERFLOW; FXD_E_NOMEM
  */
 int fxd_map_add_tiles(const uint8_t *map, size_t len, uint32_t tile_w, uint32_t tile_h,
                       uint8_t **out, size_t *out_len);

@@ -75,6 +75,10 @@ int fxd_map_add_tiles(const uint8_t *map, size_t len, uint32_t tile_w, uint32_t 
     st = fxd_map_open(&m, map, len);
     if (st != FXD_OK)
         return st;
+    /* Packed 4:2:2 has no tile plans yet: fxd_remap_tile does not take
+     * YUYV/UYVY (and the plans below would name chroma plane 1, not 2). */
+    if (FXD_SITING_IS_422(m.chroma_siting))
+        return FXD_E_UNSUPPORTED;
     planes[0] = &m.full;
     planes[1] = &m.chroma;
     np = m.chroma.type != 0u ? 2u : 1u;

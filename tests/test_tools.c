@@ -116,6 +116,41 @@ static int count_entries(const char *dir, int all)
     return tr_count_entries(dir, all);
 }
 
+/* 1 when files a and b hold the same bytes (and both exist). */
+static int same_bytes(const char *a, const char *b)
+{
+    size_t la, lb;
+    uint8_t *x = slurp(a, &la), *y = slurp(b, &lb);
+    int r = x != NULL && y != NULL && la == lb && memcmp(x, y, la) == 0;
+    if (!r)
+        fprintf(stderr, "  (%s and %s differ)\n", a, b);
+    free(x);
+    free(y);
+    return r;
+}
+
+/* Run `cat in | tool ARGS... > out` through sh: stdin a real pipe. The
+ * tool's exit status (the pipeline's). */
+static int run_piped(const char *in, const char *out, const char *tool, ...)
+{
+    const char *argv[TR_MAX_ARGS + 24];
+    char toolpath[PATH_LEN];
+    const char *x;
+    va_list ap;
+    int n = 0;
+    argv[n++] = "sh";
+    argv[n++] = "-c";
+    argv[n++] = "cat \"$0\" | \"$@\"";
+    argv[n++] = in;
+    n = tr_tool_argv(&g_env, argv, n, toolpath, tool);
+    va_start(ap, tool);
+    while ((x = va_arg(ap, const char *)) != NULL && n < TR_MAX_ARGS + 22)
+        argv[n++] = x;
+    va_end(ap);
+    argv[n] = NULL;
+    return tr_wait(tr_spawn(argv, "/dev/null", out, P("stderr.txt")), 0);
+}
+
 /* ---- Library-side helpers ------------------------------------------------- */
 
 typedef struct loaded_map {
@@ -177,7 +212,9 @@ static unsigned read_stamp(const uint8_t *y, uint32_t w)
 }
 
 /* Check a dewarped stream against the input stream: header, frame count,
- * stamps of the input, and each output frame against the in-process remap. */
+ * stamps of the input, and each output frame against the in-process remap
+ * with fxd-apply's default stream fill, video-range black (Y 16, U = V =
+ * 128; for Cmono too, where fxd_fill_default(GRAY8) would be 0). */
 static void check_stream_remap(const char *map_path, const char *in_path, const char *out_path,
                                unsigned expect_frames, fxd_y4m_chroma chroma)
 {
@@ -187,6 +224,7 @@ static void check_stream_remap(const char *map_path, const char *in_path, const 
     uint8_t *ib, *ob, *rb;
     unsigned k;
     fxd_pixfmt fmt = fxd_y4m_pixfmt(chroma);
+    const fxd_fill video_black = {{16, 128, 128, 0}};
 
     load_map(&m, map_path);
     fi = fopen(in_path, "rb");
@@ -224,7 +262,7 @@ static void check_stream_remap(const char *map_path, const char *in_path, const 
         assert_int_equal(fxd_image_wrap_packed(&di, fmt, ro.hdr.width, ro.hdr.height, rb),
                          FXD_OK);
         cs = fxd_image_const(&si);
-        assert_int_equal(fxd_remap_frame(&m.map, &cs, &di, NULL), FXD_OK);
+        assert_int_equal(fxd_remap_frame(&m.map, &cs, &di, &video_black), FXD_OK);
         assert_memory_equal(ob, rb, ro.frame_bytes);           /* output frame k */
     }
     assert_int_equal(fxd_y4m_read_frame(&ri, ib), FXD_E_EOF);
@@ -488,6 +526,90 @@ static void test_y4m_mono(void **state)
     (void)state;
     NEED_BIN();
     one_siting("mono", "none", FXD_Y4M_MONO);
+}
+
+/* A Cmono stream is video range: an output pixel with no source gets Y 16
+ * by default (as the 4:2:0 streams' Y), not the 0 of a gray image. */
+static void test_mono_default_fill(void **state)
+{
+    loaded_map m;
+    FILE *fp;
+    fxd_y4m_reader r;
+    fxd_host_image img;
+    fxd_image si, d0, d16;
+    fxd_const_image cs;
+    const fxd_fill black0 = {{0, 0, 0, 0}}, black16 = {{16, 0, 0, 0}};
+    uint8_t *in, *out, *r0, *r16;
+    size_t i, nofill = 0;
+    (void)state;
+    NEED_BIN();
+    /* a 150-degree view of a 120-degree lens: the corners have no source */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("mf.fxdmap"), "--src",
+                              "64x48", "--fov", "120", "--out", "40x30", "--hfov", "150", NULL),
+                     0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--y4m", P("mf.y4m"), "--frames",
+                              "2", "--chroma", "mono", "--src", "64x48", "--ss", "1", "-o",
+                              P("mf.pgm"), "--gray", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.y4m"),
+                              "-o", P("mf_out.y4m"), NULL), 0);
+    check_stream_remap(P("mf.fxdmap"), P("mf.y4m"), P("mf_out.y4m"), 2, FXD_Y4M_MONO);
+
+    /* the pixels with no source are those where fill 0 and fill 16 differ */
+    load_map(&m, P("mf.fxdmap"));
+    fp = fopen(P("mf.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    in = malloc(r.frame_bytes);
+    assert_non_null(in);
+    assert_int_equal(fxd_y4m_read_frame(&r, in), FXD_OK);
+    fclose(fp);
+    r0 = malloc(40 * 30);
+    r16 = malloc(40 * 30);
+    out = malloc(40 * 30);
+    assert_true(r0 && r16 && out);
+    assert_int_equal(fxd_image_wrap_packed(&si, FXD_PIX_GRAY8, 64, 48, in), FXD_OK);
+    assert_int_equal(fxd_image_wrap_packed(&d0, FXD_PIX_GRAY8, 40, 30, r0), FXD_OK);
+    assert_int_equal(fxd_image_wrap_packed(&d16, FXD_PIX_GRAY8, 40, 30, r16), FXD_OK);
+    cs = fxd_image_const(&si);
+    assert_int_equal(fxd_remap_frame(&m.map, &cs, &d0, &black0), FXD_OK);
+    assert_int_equal(fxd_remap_frame(&m.map, &cs, &d16, &black16), FXD_OK);
+    fp = fopen(P("mf_out.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    assert_int_equal(r.hdr.chroma, FXD_Y4M_MONO);
+    assert_int_equal(r.frame_bytes, 40 * 30);
+    assert_int_equal(fxd_y4m_read_frame(&r, out), FXD_OK);
+    fclose(fp);
+    for (i = 0; i < 40 * 30; i++) {
+        if (r0[i] != r16[i]) {
+            nofill++;
+            assert_int_equal(out[i], 16);
+        }
+    }
+    assert_true(nofill > 0);
+    assert_int_equal(r0[0], 0);    /* the corner has no source */
+    assert_int_equal(out[0], 16);
+    free_map(&m);
+
+    /* --fill still sets it; a gray image (full range) keeps its black 0 */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.y4m"),
+                              "-o", P("mf_fill.y4m"), "--fill", "40,128,128", NULL), 0);
+    fp = fopen(P("mf_fill.y4m"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fxd_y4m_reader_open(&r, fp), FXD_OK);
+    assert_int_equal(fxd_y4m_read_frame(&r, out), FXD_OK);
+    fclose(fp);
+    assert_int_equal(out[0], 40);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("mf.fxdmap"), "-i", P("mf.pgm"),
+                              "-o", P("mf_out.pgm"), NULL), 0);
+    assert_int_equal(fxd_image_load(P("mf_out.pgm"), &img), FXD_OK);
+    assert_int_equal(img.fmt, FXD_PIX_GRAY8);
+    assert_int_equal(img.data[0], 0);
+    fxd_host_image_free(&img);
+    free(in);
+    free(out);
+    free(r0);
+    free(r16);
 }
 
 static void test_siting_mismatch(void **state)
@@ -1889,6 +2011,73 @@ static void test_packed422_apply(void **state)
     free(raw);
 }
 
+/* fxd-apply takes its input as -i IN or as the one argument IN ('-' for
+ * stdin, as ffmpeg users type it): the same bytes either way; -i with an
+ * argument, or two arguments, is a usage error. */
+static void test_positional_input(void **state)
+{
+    (void)state;
+    NEED_BIN();
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("pi.ppm"), "--src",
+                              "64x48", "--ss", "1", "--y4m", P("pi.y4m"), "--frames", "3",
+                              "--chroma", "mpeg2", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("pi.fxdmap"), "--src",
+                              "64x48", "--out", "40x30", "--hfov", "120", "--chroma", "mpeg2",
+                              NULL), 0);
+
+    /* an image: -i IN, IN after the flags, IN before them */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.ppm"),
+                              "-o", P("pi_i.ppm"), NULL), 0);
+    check_image_remap(P("pi.fxdmap"), P("pi.ppm"), P("pi_i.ppm"), NULL);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.ppm"), "-o",
+                              P("pi_pos.ppm"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.ppm"), P("pi_pos.ppm")));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", P("pi.ppm"), "-m", P("pi.fxdmap"), "-o",
+                              P("pi_pos2.ppm"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.ppm"), P("pi_pos2.ppm")));
+
+    /* a Y4M stream: -i IN -o OUT, IN -o OUT, and '-' -o '-' through a pipe */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.y4m"),
+                              "-o", P("pi_i.y4m"), NULL), 0);
+    check_stream_remap(P("pi.fxdmap"), P("pi.y4m"), P("pi_i.y4m"), 3, FXD_Y4M_420MPEG2);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.y4m"), "-o",
+                              P("pi_pos.y4m"), NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_pos.y4m")));
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_dash.y4m"), "fxd-apply", "-m", P("pi.fxdmap"),
+                               "-", "-o", "-", NULL), 0);
+    assert_true(err_has("fxd-apply: 3 frames in, 3 frames out"));
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_dash.y4m")));
+    /* '-i -' as before, and '-' after '--' */
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_idash.y4m"), "fxd-apply", "-m",
+                               P("pi.fxdmap"), "-i", "-", "-o", "-", NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_idash.y4m")));
+    assert_int_equal(run_piped(P("pi.y4m"), P("pi_ddash.y4m"), "fxd-apply", "-m",
+                               P("pi.fxdmap"), "-o", "-", "--", "-", NULL), 0);
+    assert_true(same_bytes(P("pi_i.y4m"), P("pi_ddash.y4m")));
+
+    /* -i and an argument (in either order), two arguments: exit 1, why, no output */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-i", P("pi.y4m"),
+                              P("pi.ppm"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("fxd-apply: one input only, but it is given twice: -i '"));
+    assert_true(err_has("pi.y4m' and the argument '"));
+    assert_true(err_has("Try 'fxd-apply --help'."));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), "-", "-i",
+                              P("pi.y4m"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("given twice"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("pi.fxdmap"), P("pi.y4m"),
+                              P("pi.ppm"), "-o", P("pi_bad.y4m"), NULL), 1);
+    assert_true(err_has("fxd-apply: one input only, but '"));
+    assert_true(err_has("are both input arguments"));
+    assert_true(err_has("Try 'fxd-apply --help'."));
+    assert_false(exists(P("pi_bad.y4m")));
+    assert_int_equal(count_entries(g_dir, 0), 0);
+
+    /* the help says so */
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-apply", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "[-i IN | IN]"));
+    assert_true(file_has(P("help.txt"), "fxd-apply -m v.fxdmap - -o -"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1899,6 +2088,7 @@ int main(void)
         cmocka_unit_test(test_y4m_mpeg2),
         cmocka_unit_test(test_y4m_paldv),
         cmocka_unit_test(test_y4m_mono),
+        cmocka_unit_test(test_mono_default_fill),
         cmocka_unit_test(test_siting_mismatch),
         cmocka_unit_test(test_size_mismatch),
         cmocka_unit_test(test_truncated_stream),
@@ -1917,6 +2107,7 @@ int main(void)
         cmocka_unit_test(test_detect_preview),
         cmocka_unit_test(test_lens_view_help),
         cmocka_unit_test(test_packed422_apply),
+        cmocka_unit_test(test_positional_input),
     };
     return cmocka_run_group_tests_name("tools", tests, group_setup, group_teardown);
 }

@@ -1,7 +1,7 @@
 /*
  * fxd-apply - dewarp images and Y4M streams through a map.
  *
- *   fxd-apply -m view.fxdmap [-i IN] [-o OUT]
+ *   fxd-apply -m view.fxdmap [-i IN | IN] [-o OUT]
  *
  * The input kind is taken from its first byte ('Y' of "YUV4MPEG2", 'P' of
  * P5/P6, 0x89 of the PNG signature), peeked with getc/ungetc so that stdin
@@ -38,13 +38,15 @@
 #define PROGRESS_PERIOD 0.25 /* seconds between tty status updates */
 
 static const char help_text[] =
-    "Usage: fxd-apply -m MAP [-i IN] [-o OUT] [--src-format yuyv|uyvy] [--fill V0,V1,V2[,V3]]\n"
-    "                 [--threads N] [--quiet]\n"
+    "Usage: fxd-apply -m MAP [-i IN | IN] [-o OUT] [--src-format yuyv|uyvy]\n"
+    "                 [--fill V0,V1,V2[,V3]] [--threads N] [--quiet]\n"
     "\n"
     "Dewarp an image or a Y4M video stream through a map made by fxd-map.\n"
     "\n"
     "  -m, --map MAP        the map file (required)\n"
     "  -i, --input IN       input file, '-' for stdin (default '-')\n"
+    "  IN                   the same, as an argument (IN or '-'); one input only:\n"
+    "                       -i IN or IN, not both, and not two arguments\n"
     "  -o, --output OUT     output file, '-' for stdout (default '-')\n"
     "  --src-format FMT     yuyv or uyvy: the input is raw packed 4:2:2 frames\n"
     "                       (4 * ceil(W/2) bytes a row, H rows, back to back, no\n"
@@ -55,15 +57,17 @@ static const char help_text[] =
     "                       fill Y.\n"
     "  --fill V0,V1,V2[,V3] values (0..255) for output pixels with no source:\n"
     "                       R,G,B[,A] for images (gray uses V0), Y,U,V for Y4M\n"
-    "                       and raw 4:2:2\n"
-    "                       (default black: 0,0,0 with alpha 255; Y4M 16,128,128)\n"
+    "                       and raw 4:2:2 (Cmono uses V0)\n"
+    "                       (default black: images 0,0,0 with alpha 255, gray 0;\n"
+    "                       Y4M, Cmono included, and raw 4:2:2 16,128,128)\n"
     "  --threads N          remap each image or frame as N row bands on N threads\n"
     "                       (1..256, default 1); the output is the same for any N\n"
     "  -q, --quiet          no status or summary on stderr (errors still print)\n"
     "  -h, --help           this help\n"
     "\n"
     "Input kind is detected from the content:\n"
-    "  YUV4MPEG2            a Y4M stream: Cmono frames are remapped as gray,\n"
+    "  YUV4MPEG2            a Y4M stream, BT.601 video range (Cmono too: its Y\n"
+    "                       black is 16): Cmono frames are remapped as gray,\n"
     "                       C420jpeg / C420mpeg2 / C420paldv (and bare C420 =\n"
     "                       jpeg) as I420. A 4:2:0 stream needs a map made with\n"
     "                       the same chroma siting (fxd-map --chroma jpeg|mpeg2|\n"
@@ -82,6 +86,7 @@ static const char help_text[] =
     "\n"
     "Examples:\n"
     "  fxd-apply -m view.fxdmap -i fisheye.png -o view.png\n"
+    "  fxd-apply -m view.fxdmap fisheye.png -o view.png\n"
     "  fxd-apply -m view.fxdmap -i clip.y4m -o view.y4m --threads 2\n"
     "  fxd-map gen --src 1280x960 --fov 180 --out 1280x720 --chroma 422 -o cam.fxdmap\n"
     "  fxd-apply -m cam.fxdmap --src-format yuyv -i cam.yuyv -o view.yuyv\n"
@@ -89,7 +94,7 @@ static const char help_text[] =
     "    --src-format yuyv | ffmpeg -f rawvideo -pix_fmt yuyv422 -s 1280x720 -i - out.mp4\n"
     "  fxd-map --src 1920x1080 --fov 180 --out 1280x720 --chroma mpeg2 -o v.fxdmap\n"
     "  ffmpeg -i in.mp4 -pix_fmt yuv420p -f yuv4mpegpipe - \\\n"
-    "    | fxd-apply -m v.fxdmap | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
+    "    | fxd-apply -m v.fxdmap - -o - | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
     "\n";
 
 enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP, F_SRC_FORMAT };
@@ -127,9 +132,11 @@ static const char *out_name(const apply_ctx *c)
     return is_stdio(c->out_path) ? "stdout" : c->out_path;
 }
 
-static fxd_fill make_fill(const apply_ctx *c, fxd_pixfmt fmt)
+/* The --fill values over `f`, the default: fxd_fill_default() for an
+ * image, pix_fill_video() for a stream (a Cmono stream's Y is video range:
+ * 16, not the 0 of a gray image). */
+static fxd_fill make_fill(const apply_ctx *c, fxd_fill f)
 {
-    fxd_fill f = fxd_fill_default(fmt);
     unsigned i;
     for (i = 0; i < c->fill_n; i++)
         f.v[i] = c->fill_v[i];
@@ -216,7 +223,7 @@ static int apply_image(apply_ctx *c, FILE *fp)
     view = fxd_host_image_view(&in);
     src = fxd_image_const(&view);
     view = fxd_host_image_view(&out);
-    fill = make_fill(c, in.fmt);
+    fill = make_fill(c, fxd_fill_default(in.fmt));
     st = bands_remap(c->pool, &c->map, &src, &view, &fill);
     fxd_host_image_free(&in);
     if (st != FXD_OK) {
@@ -341,7 +348,7 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
     oh = r.hdr;
     oh.width = c->map.out_width;
     oh.height = c->map.out_height;
-    fill = make_fill(c, fmt);
+    fill = make_fill(c, pix_fill_video());
 
     st = fxd_atomic_open(&af, c->out_path);
     if (st != FXD_OK)
@@ -462,7 +469,7 @@ static int apply_raw(apply_ctx *c, FILE *fp)
                          : "a 4:2:0 one");
     if (ib == 0u || ob == 0u)
         return tool_fail(TOOL_EXIT_INTERNAL, "frame size overflows");
-    fill = make_fill(c, fmt);
+    fill = make_fill(c, pix_fill_video());
     ibuf = malloc(ib);
     obuf = malloc(ob);
     if (ibuf == NULL || obuf == NULL) {
@@ -550,7 +557,7 @@ int main(int argc, char **argv)
 {
     apply_ctx c;
     tool_args a;
-    const char *v;
+    const char *v, *in_flag = NULL, *in_arg = NULL;
     uint8_t *mapbuf = NULL;
     size_t maplen;
     FILE *fp;
@@ -558,20 +565,24 @@ int main(int argc, char **argv)
 
     tool_set_name("fxd-apply", "fxd-apply");
     memset(&c, 0, sizeof c);
-    c.in_path = "-";
     c.out_path = "-";
     c.threads = 1;
     tool_args_init(&a, argc, argv, 1);
     while ((id = tool_args_next(&a, flags, &v)) != TOOL_ARG_END) {
         switch (id) {
         case TOOL_ARG_BAD: return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL: return tool_usage("unexpected argument '%s'", v);
+        case TOOL_ARG_POSITIONAL:
+            if (in_arg != NULL)
+                return tool_usage("one input only, but '%s' and '%s' are both input arguments",
+                                  in_arg, v);
+            in_arg = v;
+            break;
         case F_HELP:
             fputs(help_text, stdout);
             fputs(tool_exit_codes_help, stdout);
             return TOOL_EXIT_OK;
         case F_MAP: c.map_path = v; break;
-        case F_INPUT: c.in_path = v; break;
+        case F_INPUT: in_flag = v; break;
         case F_OUTPUT: c.out_path = v; break;
         case F_QUIET: c.quiet = 1; break;
         case F_SRC_FORMAT: {
@@ -595,6 +606,10 @@ int main(int argc, char **argv)
         default: return tool_usage("unexpected option");
         }
     }
+    if (in_flag != NULL && in_arg != NULL)
+        return tool_usage("one input only, but it is given twice: -i '%s' and the argument "
+                          "'%s' (give -i IN or IN)", in_flag, in_arg);
+    c.in_path = in_arg != NULL ? in_arg : in_flag != NULL ? in_flag : "-";
     if (c.map_path == NULL)
         return tool_usage("-m MAP is required");
     if (c.out_path[0] == '\0' || c.in_path[0] == '\0')

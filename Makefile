@@ -142,7 +142,7 @@ CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 # Per-file flags of the SIMD kernels (src/core/remap_<arch>.c). Every file
 # is compiled on every target and is empty unless it is for that target;
 # only remap_avx2.c needs a flag beyond the target's baseline (x86-64 has
-# SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). remap_c.c picks
+# SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). dispatch.c picks
 # AVX2 at run time (CPUID), so nothing else may be built with -mavx2.
 # With GCC remap_avx2.c is also scheduled before register allocation,
 # pressure-aware (-fschedule-insns -fsched-pressure, when $(CC) takes them;
@@ -427,6 +427,8 @@ check-run: all
 	@if [ "$(STRICT)" = 1 ] && [ -n "$(strip $(STRICT_OFF))" ]; then \
 	  echo "check: STRICT=1, but these optional parts are off: $(strip $(STRICT_OFF)) (make config shows why)" >&2; \
 	  exit 1; fi
+	@echo "== the core's files call each other one way only (scripts/core-calls.py)"
+	@python3 scripts/core-calls.py $(CROSS_COMPILE)nm $(CORE_SRC:%.c=$(BUILD)/%.o)
 	@FXD_BIN=$(BUILD)/bin FXD_RUNNER="$(RUNNER)" RUNNER="$(RUNNER)" FXD_STRICT="$(STRICT)" \
 	  FXD_HOST_CC="$(CC) $(ARCH_CFLAGS)" sh scripts/run-tests.sh $(TESTS)
 

@@ -3,7 +3,8 @@
 # present, for the host or, with CROSS_COMPILE set, for the target
 # architecture (through Debian multiarch). As root it installs them with
 # apt-get; otherwise it prints the exact commands and fails.
-#   cmocka    -> what `make check` needs: libcmocka-dev, libv4l-dev
+#   cmocka    -> what `make check` needs: libcmocka-dev, python3 (the
+#                core's call check), libv4l-dev
 #                (libv4l2: fxd-cam and test_cam; without it the Makefile's
 #                V4L2=auto leaves them out) and libpng-dev (PNG I/O and
 #                its tests), with pkg-config to find them. For a cross
@@ -55,6 +56,7 @@ for what in "$@"; do
         | $cc -x c - -o /dev/null -lcmocka >/dev/null 2>&1 \
         || add "libcmocka-dev${arch:+:$arch}"
       command -v pkg-config >/dev/null 2>&1 || add pkg-config
+      command -v python3 >/dev/null 2>&1 || add python3
       tpc --exists libv4l2 2>/dev/null || add "libv4l-dev${arch:+:$arch}"
       tpc --exists libpng 2>/dev/null || add "libpng-dev${arch:+:$arch}"
       pkg-config --exists opencv4 2>/dev/null || add "libopencv-dev"

@@ -36,6 +36,18 @@
 #define FXD_MESH_CHUNK 32u
 #endif
 
+/* 1: smallest code where speed and size part ways, the same bytes out
+ * (the mesh position generator keeps one clamping loop per entry format
+ * instead of a clamp-free copy for stretches that need no clamp). The
+ * default follows the compiler's -Os (__OPTIMIZE_SIZE__). */
+#ifndef FXD_SMALL_CODE
+#if defined(__OPTIMIZE_SIZE__)
+#define FXD_SMALL_CODE 1
+#else
+#define FXD_SMALL_CODE 0
+#endif
+#endif
+
 /* Largest number of sections a map may declare. */
 #ifndef FXD_MAX_SECTIONS
 #define FXD_MAX_SECTIONS 64u

@@ -76,11 +76,13 @@ int fxd_remap_plane_u8(const fxd_map_plane *mp, unsigned nch,
  * kernel gives exactly the bytes of the scalar one. FXD_NO_SIMD (config.h)
  * builds the scalar kernels only.
  *
- * The selection is process state: one int, FXD_KERNEL_AUTO until changed,
- * read once per row by every remap call. Set it before starting the threads
- * that remap (tests and benchmarks do, to compare kernels); changing it
- * while another thread remaps is a data race, though each row still gets a
- * correct kernel.
+ * A plan (fxdewarp/plan.h) binds its own kernel once, at fxd_plan_init():
+ * that is the way to choose a kernel per pipeline or per thread. The calls
+ * here that take no plan (fxd_remap, fxd_remap_frame, fxd_remap_plane_u8,
+ * fxd_remap_tile) use the process default below, one int, FXD_KERNEL_AUTO
+ * until changed, read once per call. Set it before starting the threads
+ * that remap without plans; changing it while another thread is inside
+ * such a call is a data race, though the call still gets a correct kernel.
  */
 typedef enum fxd_kernel {
     FXD_KERNEL_AUTO = 0,   /* the fastest kernel this build and CPU offer (default) */
@@ -91,7 +93,7 @@ typedef enum fxd_kernel {
 } fxd_kernel;
 
 /**
- * Select the row kernels used by every later remap call of the process.
+ * Select the kernels of every later remap call that takes no plan.
  * @return FXD_OK; FXD_E_UNSUPPORTED when this build or CPU lacks kernel k
  *         (the selection is then unchanged); FXD_E_ARG for an unknown value.
  */

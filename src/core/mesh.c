@@ -7,10 +7,10 @@
  *    remap_neon.c) that generates the positions in registers and samples
  *    the source with them; the pixels of a span before the kernel's first
  *    step and after its last take the chunked path;
- *  - chunked (the reference, and everything else): a chunk of a row at a
- *    time written as dense COORD entries on the stack and handed to the
- *    dense row kernels (fxdi_remap_row). fxd_mesh_positions() returns its
- *    positions.
+ *  - chunked (the reference, packed 4:2:2 lanes, and everything else): a
+ *    chunk of a row at a time written as dense COORD entries on the stack
+ *    and handed to the dense row dispatch (fxdi_row). fxd_mesh_positions()
+ *    returns its positions.
  *
  * The arithmetic is defined in fxdewarp/mesh.h; the Q formats are repeated
  * at every shift below. All lanes are uint32_t. Pixels outside the row's
@@ -170,7 +170,7 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
         /* P is linear along the stretch and q monotonic in P: when both
          * ends need no clamp, no pixel between them does. */
         const uint32_t ex = px + (run - 1u) * dx, ey = py + (run - 1u) * dy;
-        const int inside = FXD_MESH_IN(px, xmax) && FXD_MESH_IN(ex, xmax) &&
+        const int inside = !FXD_SMALL_CODE && FXD_MESH_IN(px, xmax) && FXD_MESH_IN(ex, xmax) &&
                            FXD_MESH_IN(py, ymax) && FXD_MESH_IN(ey, ymax);
         if (ofmt == FXD_EFMT_COORD_U16) {
             if (inside)
@@ -208,16 +208,17 @@ unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp)
 
 /* The chunked path: positions of pixels [x0, x1) of the row a chunk at a
  * time as COORD entries in buf, then the dense row kernel. */
-static void run_chunked(const mesh_row *m, fxd_map_plane *chunk, uint8_t *buf, uint32_t x0,
-                        uint32_t x1, const uint8_t *src, size_t ss, uint8_t *d, unsigned nch,
-                        const uint8_t *fill)
+static void run_chunked(const fxdi_kernels *k, const mesh_row *m, fxd_map_plane *chunk,
+                        uint8_t *buf, uint32_t x0, uint32_t x1, const uint8_t *src, size_t ss,
+                        uint8_t *d, unsigned nch, unsigned lane, const uint8_t *fill)
 {
+    const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     while (x0 < x1) {
         uint32_t n = x1 - x0 < FXD_MESH_CHUNK ? x1 - x0 : FXD_MESH_CHUNK;
         gen_chunk(m, x0, n, buf, chunk->entry_format);
         chunk->width = n;
         chunk->row_bytes = (size_t)n * chunk->entry_size;
-        fxdi_remap_row(chunk, buf, src, ss, d + (size_t)x0 * nch, nch, fill);
+        fxdi_row(k, chunk, buf, src, ss, d + (size_t)x0 * px, nch, lane, fill);
         x0 += n;
     }
 }
@@ -272,19 +273,20 @@ static void mesh_cols(const mesh_row *m, uint32_t i0, uint32_t nc, uint32_t *col
 /* Pixels [x0, x1) of the row: the leading pixels up to a multiple of the
  * kernel's step and the trailing ones past the last multiple take the
  * chunked path, the rest the kernel, FXDI_MESH_STRETCH pixels a call. */
-static void run_fused(const mesh_row *m, fxdi_mesh_fn fn, uint32_t step, fxdi_mesh_cols_fn cfn,
-                      fxd_map_plane *chunk, uint8_t *buf, uint32_t x0, uint32_t x1,
-                      const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill)
+static void run_fused(const fxdi_kernels *k, const mesh_row *m, fxdi_mesh_fn fn, uint32_t step,
+                      fxdi_mesh_cols_fn cfn, fxd_map_plane *chunk, uint8_t *buf, uint32_t x0,
+                      uint32_t x1, const uint8_t *src, size_t ss, uint8_t *d, unsigned nch,
+                      const uint8_t *fill)
 {
     uint32_t col[4u * FXDI_MESH_NCOL];
     fxdi_mesh_cols c;
     uint32_t a = (x0 + step - 1u) & ~(step - 1u), b;
     if (a >= x1) {
-        run_chunked(m, chunk, buf, x0, x1, src, ss, d, nch, fill);
+        run_chunked(k, m, chunk, buf, x0, x1, src, ss, d, nch, 0, fill);
         return;
     }
     b = a + ((x1 - a) & ~(step - 1u));
-    run_chunked(m, chunk, buf, x0, a, src, ss, d, nch, fill);
+    run_chunked(k, m, chunk, buf, x0, a, src, ss, d, nch, 0, fill);
     c.bx = col;
     c.dx = col + FXDI_MESH_NCOL;
     c.by = col + 2u * FXDI_MESH_NCOL;
@@ -305,24 +307,26 @@ static void run_fused(const mesh_row *m, fxdi_mesh_fn fn, uint32_t step, fxdi_me
         fn(&c, a, n, src, ss, chunk->src_width, chunk->src_height, d + (size_t)a * nch);
         a += n;
     }
-    run_chunked(m, chunk, buf, b, x1, src, ss, d, nch, fill);
+    run_chunked(k, m, chunk, buf, b, x1, src, ss, d, nch, 0, fill);
 }
 #endif
 
-void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, size_t ss,
-                   uint8_t *dst, size_t ds, const uint8_t *fill, uint32_t y0, uint32_t y1)
+void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
+                   const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
+                   uint32_t y0, uint32_t y1)
 {
+    const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     uint8_t buf[FXD_MESH_CHUNK * 6u];
     fxd_map_plane chunk; /* a dense COORD plane describing buf */
     mesh_row m;
     uint32_t y;
     const unsigned ofmt = fxdi_mesh_chunk_format(mp);
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
-    /* the fused kernel, under the row kernels' conditions */
-    const fxdi_mesh_set *ms = fxdi_mesh_kernels();
+    /* the fused kernel (planar layouts), under the row kernels' conditions */
+    const fxdi_mesh_set *ms = k->mesh;
     fxdi_mesh_fn fn = NULL;
     uint32_t step = 1;
-    if (ms != NULL && nch >= 1u && nch <= 4u && ms->fn[nch - 1u] != NULL &&
+    if (ms != NULL && lane == 0u && nch >= 1u && nch <= 4u && ms->fn[nch - 1u] != NULL &&
         mp->src_width >= 2u && mp->src_height >= 2u && ss >= (size_t)mp->src_width * nch &&
         ss <= FXDI_SIMD_MAX_STRIDE) {
         fn = ms->fn[nch - 1u];
@@ -348,16 +352,17 @@ void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, si
         mesh_set_row(mp, &m, y);
         fxdi_span_first(mp, y, &it);
         while (fxdi_span_get(&it, &x0, &x1)) {
-            fxdi_fill_run(d + (size_t)end * nch, x0 - end, nch, fill);
+            fxdi_fill_layout(d + (size_t)end * px, x0 - end, nch, lane, fill);
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
             if (fn != NULL)
-                run_fused(&m, fn, step, ms->cols, &chunk, buf, x0, x1, src, ss, d, nch, fill);
+                run_fused(k, &m, fn, step, ms->cols, &chunk, buf, x0, x1, src, ss, d, nch,
+                          fill);
             else
 #endif
-                run_chunked(&m, &chunk, buf, x0, x1, src, ss, d, nch, fill);
+                run_chunked(k, &m, &chunk, buf, x0, x1, src, ss, d, nch, lane, fill);
             end = x1;
         }
-        fxdi_fill_run(d + (size_t)end * nch, mp->width - end, nch, fill);
+        fxdi_fill_layout(d + (size_t)end * px, mp->width - end, nch, lane, fill);
     }
 }
 

@@ -1,6 +1,7 @@
 /*
  * remap_422.h - packed 4:2:2 (YUYV, UYVY) row kernels: the interface
- * between remap_422.c and the architecture files (internal to the core).
+ * between the dispatch (dispatch.c), the scalar reference (remap_ref.c)
+ * and the architecture files (internal to the core).
  *
  * A packed 4:2:2 frame is remapped as two sample lanes of one plane: the
  * luma lane (one sample a pixel, a pixel every 2 bytes) through the map's
@@ -27,19 +28,9 @@
 #include "fxdewarp/image.h"
 #include "remap_internal.h"
 
-/* fxd_remap() for FXD_PIX_YUYV and FXD_PIX_UYVY (remap_422.c): the map
- * and the images checked as fxd_remap documents, then rows [y0, y1) of
- * both lanes (no vertical subsampling: the same rows for luma and chroma). */
-int fxdi_remap_packed422(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
-                         const fxd_fill *fill, uint32_t y0, uint32_t y1);
-
 /* The lane kernels of one architecture: [entry format - 1][lane L]; a
  * NULL kernel means the scalar path; step a power of two. */
-typedef struct fxdi_kernel_set_422 {
-    const char *name;
-    fxdi_row_fn fn[3][4];
-    uint32_t step[3][4];
-} fxdi_kernel_set_422;
+typedef fxdi_kernel_set fxdi_kernel_set_422;
 
 /* Names: fxdi_remap_row422_<format>_<lane>_<arch>, lane y0 y1 uv0 uv1 (L 0..3). */
 #define FXDI_DECLARE_LANES_422(fmt, arch)                   \

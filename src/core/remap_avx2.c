@@ -1,9 +1,9 @@
 /*
  * remap_avx2.c - AVX2 row kernels of the dense coordinate maps (x86-64).
  *
- * Compiled with -mavx2 (the Makefile's per-file flags); remap_c.c selects
+ * Compiled with -mavx2 (the Makefile's per-file flags); dispatch.c binds
  * it only where CPUID and XGETBV say AVX2 is usable. Bit-exact with the
- * scalar reference in remap_c.c; remap_internal.h has the kernel contract.
+ * scalar reference in remap_ref.c; remap_internal.h has the kernel contract.
  *
  * Layout: a ymm holds sixteen 16-bit words, one per output sample (pixel
  * and channel); its two 128-bit lanes are independent groups of pixels

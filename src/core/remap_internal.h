@@ -9,33 +9,89 @@
 
 #include "fxdewarp/config.h"
 #include "fxdewarp/mapfile.h"
+#include "fxdewarp/remap.h"
 
-/* One row of dense entries (mp->entry_format, mp->frac_bits, mp->weight_bits;
- * mp->width entries at `e`) into one output row of nch channels, through the
- * selected kernel. Every valid entry's 2x2 block must lie inside the source
- * plane (the validator's guarantee). Used by the dense path and by the mesh
- * path, which generates entries for a chunk of a row and passes a plane
- * descriptor whose width is the chunk length. */
-void fxdi_remap_row(const fxd_map_plane *mp, const uint8_t *e, const uint8_t *src, size_t ss,
-                    uint8_t *d, unsigned nch, const uint8_t *fill);
+/* Output layouts of a row: lane 0 is a row of nch interleaved channels
+ * (a plane of GRAY8, NV12's UV, RGB24, RGBA...); lane 1 + L is lane L of a
+ * packed 4:2:2 row (remap_422.h: L = 2 uv + off), which fills and reads
+ * only its own bytes. */
 
-/* Rows [y0, y1) of a mesh plane (mp->type FXD_SECT_MESH, validated) into
- * dst (pitch ds), nch channels (mesh.c): positions generated a chunk of
- * FXD_MESH_CHUNK pixels at a time into COORD entries on the stack, then
- * fxdi_remap_row(); pixels outside the row's spans get `fill`, unread. */
+/* The scalar reference (remap_ref.c): n dense entries at e (mp's entry
+ * format, frac_bits, weight_bits) into n pixels of nch channels at d, or of
+ * 4:2:2 lane L at the row d (src and d the plane's and the row's first
+ * byte, not the lane's). Every valid entry's 2x2 block lies inside the
+ * source plane (the validator's guarantee). */
+void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
+                  size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill);
+void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
+                   size_t ss, uint8_t *d, unsigned lane, const uint8_t *fill);
+
+/* The kernels a plan binds (dispatch.c): one architecture's row, mesh and
+ * packed 4:2:2 lane kernels; a NULL set is the scalar reference. */
+struct fxdi_kernel_set;
+struct fxdi_mesh_set;
+typedef struct fxdi_kernels {
+    fxd_kernel id;
+    const char *name;
+    const struct fxdi_kernel_set *rows;
+    const struct fxdi_mesh_set *mesh;
+    const struct fxdi_kernel_set *lanes;
+} fxdi_kernels;
+
+/* Kernel k's set (FXD_KERNEL_AUTO: the fastest this build and CPU offer);
+ * NULL when this build or CPU lacks it. */
+const fxdi_kernels *fxdi_kernels_get(fxd_kernel k);
+
+/* The set of the process default (fxd_remap_set_kernel), which the calls
+ * that take no plan (fxd_remap, fxd_remap_plane_u8, fxd_remap_tile) bind
+ * once per call. */
+const fxdi_kernels *fxdi_kernels_default(void);
+
+/* One map row (mp->width entries at e) into one output row through the
+ * kernels k: lane 0, nch channels, or 4:2:2 lane - 1 (see above). */
+void fxdi_row(const fxdi_kernels *k, const fxd_map_plane *mp, const uint8_t *e,
+              const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, unsigned lane,
+              const uint8_t *fill);
+
+/* Output rows [y0, y1) of a frame (plan.c): every map plane over its image
+ * planes, 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)), packed 4:2:2 as two
+ * lanes, through the kernels k. The caller has checked map, images and
+ * band as fxd_remap() documents; fill holds the format's fill values. */
+void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
+                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1);
+
+/* Rows [y0, y1) of one map plane in layout (nch, lane) (plan.c). */
+void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
+                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
+                    uint32_t y0, uint32_t y1);
+
+/* fxd_remap()'s checks of a frame and a band (plan.c), in this order:
+ * FXD_E_ARG (NULL, a map without a full plane), FXD_E_FORMAT (formats
+ * differ, or the map lacks the chroma the format needs), FXD_E_SIZE,
+ * FXD_E_ARG (bad band, a NULL plane), FXD_E_STRIDE. */
+int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
+                     uint32_t y0, uint32_t y1);
+
 /* The entry format of mesh chunks reading mp's source plane (src_width x
  * src_height at F = frac_bits): COORD_U16 when every position fits below
  * the all-ones marker, as for dense maps, else COORD_U24. The tile path
  * uses it for a tile's rectangle. */
 unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp);
 
-void fxdi_mesh_run(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, size_t ss,
-                   uint8_t *dst, size_t ds, const uint8_t *fill, uint32_t y0, uint32_t y1);
+/* Rows [y0, y1) of a mesh plane (mp->type FXD_SECT_MESH, validated) into
+ * dst (pitch ds) in layout (nch, lane) through the kernels k (mesh.c):
+ * the fused mesh kernel where k has one for the layout, else positions
+ * generated a chunk of FXD_MESH_CHUNK pixels at a time into COORD entries
+ * on the stack, then fxdi_row(); pixels outside the row's spans get
+ * `fill`, unread. */
+void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
+                   const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
+                   uint32_t y0, uint32_t y1);
 
 /* ---- SIMD row kernels -----------------------------------------------------
  * One file per architecture (remap_sse2.c, remap_avx2.c, remap_neon.c),
  * each compiled on every target and empty unless its FXDI_HAVE_* is 1.
- * fxdi_remap_row() runs a kernel on the leading n & ~(step - 1) entries of
+ * fxdi_row() runs a kernel on the leading n & ~(step - 1) entries of
  * a row and the scalar reference on the rest (libyuv's _Any_ pattern).
  *
  * A row kernel does n entries (n a positive multiple of its step) at `e`
@@ -60,8 +116,9 @@ typedef void (*fxdi_row_fn)(const uint8_t *e, uint32_t n, const uint8_t *src, si
     void name(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,       \
               uint32_t sh, uint8_t *d, const uint8_t *fill, unsigned bits)
 
-/* The kernels of one architecture: [entry format - 1][nch - 1]; a NULL
- * kernel means the scalar path; step is a power of two. */
+/* The kernels of one architecture: [entry format - 1][nch - 1] (the lane
+ * kernels of remap_422.h: [entry format - 1][lane L]); a NULL kernel means
+ * the scalar path; step is a power of two. */
 typedef struct fxdi_kernel_set {
     const char *name;
     fxdi_row_fn fn[3][4];
@@ -71,7 +128,7 @@ typedef struct fxdi_kernel_set {
 #if !FXD_NO_SIMD && FXD_LITTLE_ENDIAN && (defined(__x86_64__) || defined(_M_X64))
 #define FXDI_HAVE_SSE2 1
 /* remap_avx2.c is compiled with -mavx2 (the Makefile's per-file flags);
- * remap_c.c selects it only where CPUID and XGETBV say AVX2 is usable. */
+ * dispatch.c binds it only where CPUID and XGETBV say AVX2 is usable. */
 #define FXDI_HAVE_AVX2 1
 #else
 #define FXDI_HAVE_SSE2 0
@@ -174,9 +231,6 @@ typedef struct fxdi_mesh_set {
     uint32_t step[4];
     fxdi_mesh_cols_fn cols;
 } fxdi_mesh_set;
-
-/* The mesh kernels of the selected kernel (remap_c.c), NULL for scalar. */
-const fxdi_mesh_set *fxdi_mesh_kernels(void);
 
 #if FXDI_HAVE_SSE2
 extern const fxdi_mesh_set fxdi_mesh_sse2;

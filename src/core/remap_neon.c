@@ -1,7 +1,7 @@
 /*
  * remap_neon.c - NEON row kernels of the dense map kinds (aarch64, armv7).
  *
- * Bit-exact with the scalar reference in remap_c.c; remap_internal.h has
+ * Bit-exact with the scalar reference in remap_ref.c; remap_internal.h has
  * the kernel contract. Only intrinsics common to ARMv7 NEON and AArch64.
  * Eight output samples (pixel and channel) a vector: one channel 8 pixels
  * a step, two 4, three and four 8 pixels in 3 and 4 vectors.

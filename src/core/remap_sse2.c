@@ -1,7 +1,7 @@
 /*
  * remap_sse2.c - SSE2 row kernels of the dense map kinds (x86-64 baseline).
  *
- * Bit-exact with the scalar reference in remap_c.c; remap_internal.h has
+ * Bit-exact with the scalar reference in remap_ref.c; remap_internal.h has
  * the kernel contract. SSE2 has no byte shuffle and no gather: the entries
  * are decoded and the source pairs loaded in scalar code (x86-64 has the
  * integer registers to spare), packed four 16-bit words to a 64-bit

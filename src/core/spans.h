@@ -57,4 +57,23 @@ static inline void fxdi_fill_run(uint8_t *d, uint32_t n, unsigned nch, const uin
             d[c] = fill[c];
 }
 
+/* n pixels of output layout (nch, lane) (remap_internal.h) set to fill:
+ * nch channels, or a 4:2:2 lane's samples (fill[0], and fill[1] for V). */
+static inline void fxdi_fill_layout(uint8_t *d, uint32_t n, unsigned nch, unsigned lane,
+                                    const uint8_t *fill)
+{
+    uint32_t i;
+    const unsigned uv = (lane - 1u) >> 1, px = uv ? 4u : 2u;
+    if (lane == 0u) {
+        fxdi_fill_run(d, n, nch, fill);
+        return;
+    }
+    d += (lane - 1u) & 1u;
+    for (i = 0; i < n; i++, d += px) {
+        d[0] = fill[0];
+        if (uv)
+            d[2] = fill[1];
+    }
+}
+
 #endif /* FXD_CORE_SPANS_H */

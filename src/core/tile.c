@@ -4,7 +4,7 @@
  * tile remapped from a source tile buffer.
  *
  * The tile path gives the bytes of the whole-frame path because it runs
- * the same row kernels (fxdi_remap_row) on the same positions, moved by
+ * the same row dispatch (fxdi_row) on the same positions, moved by
  * the rectangle's origin: a chunk of a tile row is copied into entries on
  * the stack with (x - rx * 2^F, y - ry * 2^F) (whole pixels, the fraction
  * unchanged; x0 - rx, y0 - ry for stored weights; invalid markers kept),
@@ -295,9 +295,9 @@ static void move_mesh(const fxd_map_plane *mp, const fxd_map_plane *pd, uint32_t
 }
 
 /* Pixels [a, b) of row y of the plane (a tile row part), into d. */
-static void tile_run(const fxd_map_plane *mp, fxd_map_plane *pd, uint8_t *buf, uint32_t y,
-                     uint32_t a, uint32_t b, const fxd_rect *r, const uint8_t *src, size_t ss,
-                     uint8_t *d, unsigned nch, const uint8_t *fill)
+static void tile_run(const fxdi_kernels *k, const fxd_map_plane *mp, fxd_map_plane *pd,
+                     uint8_t *buf, uint32_t y, uint32_t a, uint32_t b, const fxd_rect *r,
+                     const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill)
 {
     uint32_t n;
     for (; a < b; a += n, d += (size_t)n * nch) {
@@ -309,15 +309,15 @@ static void tile_run(const fxd_map_plane *mp, fxd_map_plane *pd, uint8_t *buf, u
                        n, buf, r->x, r->y);
         pd->width = n;
         pd->row_bytes = (size_t)n * pd->entry_size;
-        fxdi_remap_row(pd, buf, src, ss, d, nch, fill);
+        fxdi_row(k, pd, buf, src, ss, d, nch, 0, fill);
     }
 }
 
 /* Output rectangle o of plane mp into dst (pitch ds) from the tile buffer
  * src (pitch ss) holding source rectangle r. */
-static void tile_plane(const fxd_map_plane *mp, unsigned nch, const uint8_t *src, size_t ss,
-                       uint8_t *dst, size_t ds, const uint8_t *fill, const fxd_rect *o,
-                       const fxd_rect *r)
+static void tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
+                       const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
+                       const fxd_rect *o, const fxd_rect *r)
 {
     uint8_t buf[CHUNK * 12u];
     fxd_map_plane pd; /* a dense plane over the moved entries in buf, reading the tile */
@@ -333,12 +333,13 @@ static void tile_plane(const fxd_map_plane *mp, unsigned nch, const uint8_t *src
     pd.entries = buf;
     if (mp->type == FXD_SECT_MESH) {
         pd.entry_format = (uint8_t)fxdi_mesh_chunk_format(&pd);
+        pd.entry_size = pd.entry_format == FXD_EFMT_COORD_U16 ? 4u : 6u;
         pd.weight_bits = 0;
     } else {
         pd.type = mp->type;
         pd.entry_format = mp->entry_format;
+        pd.entry_size = mp->entry_size;
     }
-    pd.entry_size = (uint8_t)fxd_map_entry_size(pd.entry_format);
 
     for (j = 0; j < o->h; j++) {
         const uint32_t y = o->y + j, xb = o->x + o->w;
@@ -350,7 +351,7 @@ static void tile_plane(const fxd_map_plane *mp, unsigned nch, const uint8_t *src
             continue;
         }
         if (mp->type != FXD_SECT_MESH) {
-            tile_run(mp, &pd, buf, y, o->x, xb, r, src, ss, d, nch, fill);
+            tile_run(k, mp, &pd, buf, y, o->x, xb, r, src, ss, d, nch, fill);
             continue;
         }
         fxdi_span_first(mp, y, &it);
@@ -360,7 +361,7 @@ static void tile_plane(const fxd_map_plane *mp, unsigned nch, const uint8_t *src
             if (s0 >= s1)
                 continue;
             fxdi_fill_run(d + (size_t)(end - o->x) * nch, s0 - end, nch, fill);
-            tile_run(mp, &pd, buf, y, s0, s1, r, src, ss, d + (size_t)(s0 - o->x) * nch, nch,
+            tile_run(k, mp, &pd, buf, y, s0, s1, r, src, ss, d + (size_t)(s0 - o->x) * nch, nch,
                      fill);
             end = s1;
         }
@@ -374,6 +375,7 @@ int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
     fxd_rect o[2], r[2];
     unsigned np, p;
     fxd_fill f;
+    const fxdi_kernels *ks;
 
     if (map == NULL || src == NULL || dst == NULL || map->full.type == 0u ||
         map->full.tiles == NULL)
@@ -402,15 +404,16 @@ int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
             return FXD_E_STRIDE;
     }
     f = fill != NULL ? *fill : fxd_fill_default(src->fmt);
+    ks = fxdi_kernels_default();
 
-    tile_plane(&map->full, fxd_pixfmt_plane_bpp(src->fmt, 0), src->data[0], src->stride[0],
+    tile_plane(ks, &map->full, fxd_pixfmt_plane_bpp(src->fmt, 0), src->data[0], src->stride[0],
                dst->data[0], dst->stride[0], f.v, &o[0], &r[0]);
     if (src->fmt == FXD_PIX_NV12) {
-        tile_plane(&map->chroma, 2, src->data[1], src->stride[1], dst->data[1], dst->stride[1],
-                   f.v + 1, &o[1], &r[1]);
+        tile_plane(ks, &map->chroma, 2, src->data[1], src->stride[1], dst->data[1],
+                   dst->stride[1], f.v + 1, &o[1], &r[1]);
     } else if (src->fmt == FXD_PIX_I420) {
         for (p = 1; p < 3u; p++)
-            tile_plane(&map->chroma, 1, src->data[p], src->stride[p], dst->data[p],
+            tile_plane(ks, &map->chroma, 1, src->data[p], src->stride[p], dst->data[p],
                        dst->stride[p], f.v + p, &o[1], &r[1]);
     }
     return FXD_OK;

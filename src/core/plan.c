@@ -1,0 +1,236 @@
+/*
+ * plan.c - the plan (plan.h): a map checked against a format and strides
+ * once, its kernels bound once, its slice table; and the frame walk every
+ * remap entry point shares (fxdi_plan_rows): which map plane runs on which
+ * image plane, in which layout, over which rows.
+ *
+ * Calls down only: the dispatch (dispatch.c) for dense rows, mesh.c for
+ * mesh planes, tile.c for the footprints of the slice table.
+ */
+#include "fxdewarp/plan.h"
+#include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
+#include "remap_internal.h"
+
+void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
+                      unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
+                      const uint8_t *fill, uint32_t y0, uint32_t y1)
+{
+    uint32_t y;
+    if (mp->type == FXD_SECT_MESH) { /* mesh.c: positions from the vertex grid */
+        fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, y0, y1);
+        return;
+    }
+    for (y = y0; y < y1; y++)
+        fxdi_row(k, mp, mp->entries + (size_t)y * mp->row_bytes, src, ss, dst + (size_t)y * ds,
+                 nch, lane, fill);
+}
+
+void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
+                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1)
+{
+    /* Packed 4:2:2 is two lanes of image plane 0 (remap_422.h, L = 2 uv +
+     * off): YUYV Y at +0, U V at +1 +3; UYVY U V at +0 +2, Y at +1. Every
+     * other format: image plane p through map plane min(p, 1), 4:2:0
+     * chroma rows [ceil(y0/2), ceil(y1/2)) (bands that partition the luma
+     * rows partition the chroma rows). Fill values: fill[p] on. */
+    const unsigned packed = fxd_pixfmt_is_422(src->fmt) ? 1u : 0u;
+    const unsigned yo = src->fmt == FXD_PIX_UYVY ? 1u : 0u;
+    const unsigned n = packed ? 2u : fxd_pixfmt_planes(src->fmt);
+    unsigned p;
+    for (p = 0; p < n; p++) {
+        const unsigned i = packed ? 0u : p, sub = p != 0u && !packed;
+        const unsigned lane = packed ? 1u + 2u * p + (p != 0u ? 1u - yo : yo) : 0u;
+        const uint32_t a = sub ? y0 / 2u + (y0 & 1u) : y0, b = sub ? y1 / 2u + (y1 & 1u) : y1;
+        if (a < b)
+            fxdi_run_plane(k, p != 0u ? &map->chroma : &map->full,
+                           packed ? 1u : fxd_pixfmt_plane_bpp(src->fmt, p), lane, src->data[i],
+                           src->stride[i], dst->data[i], dst->stride[i], fill + p, a, b);
+    }
+}
+
+/* ---- The plan ------------------------------------------------------------------- */
+
+/* Source rows [*lo, *hi] (full-plane rows) that output rows [y0, y1) of
+ * plane mp read, widened to include them; `scale` 2 for a 4:2:0 chroma
+ * plane (its rows are luma row pairs, and its output rows are [ceil(y0/2),
+ * ceil(y1/2))), else 1. */
+static void band_add(const fxd_map_plane *mp, unsigned scale, uint32_t y0, uint32_t y1,
+                     uint32_t src_h, uint32_t *lo, uint32_t *hi)
+{
+    fxd_rect o, r;
+    uint32_t a, b;
+    if (scale == 2u) {
+        y0 = y0 / 2u + (y0 & 1u);
+        y1 = y1 / 2u + (y1 & 1u);
+    }
+    if (y0 >= y1 || y1 > mp->height)
+        return;
+    o.x = 0;
+    o.w = mp->width;
+    o.y = y0;
+    o.h = y1 - y0;
+    if (fxd_map_plane_footprint(mp, &o, &r) != FXD_OK || r.h == 0u)
+        return;
+    a = r.y * scale;
+    b = (r.y + r.h) * scale - 1u;
+    if (b >= src_h)
+        b = src_h - 1u;
+    if (a < *lo)
+        *lo = a;
+    if (b > *hi)
+        *hi = b;
+}
+
+/* The map has what format fmt needs: FXD_OK or FXD_E_FORMAT. */
+static int check_format(const fxd_map *map, fxd_pixfmt fmt)
+{
+    if (fxd_pixfmt_planes(fmt) == 0u)
+        return FXD_E_FORMAT;
+    if (fxd_pixfmt_is_420(fmt) &&
+        (map->chroma.type == 0u || FXD_SITING_IS_422(map->chroma_siting)))
+        return FXD_E_FORMAT;
+    /* (fxd_map_open gives a 4:2:2 siting a ceil(W/2) x H plane-2 chroma map) */
+    if (fxd_pixfmt_is_422(fmt) &&
+        (map->chroma.type == 0u || !FXD_SITING_IS_422(map->chroma_siting)))
+        return FXD_E_FORMAT;
+    return FXD_OK;
+}
+
+/* Strides of every plane of fmt at least a row's bytes: FXD_OK or
+ * FXD_E_STRIDE. Packed 4:2:2: 4 bytes a chroma column, ceil(W/2) columns. */
+static int check_strides(const fxd_map *map, fxd_pixfmt fmt, const size_t *ss, const size_t *ds)
+{
+    const int packed = fxd_pixfmt_is_422(fmt);
+    unsigned p, np = fxd_pixfmt_planes(fmt);
+    for (p = 0; p < np; p++) {
+        const fxd_map_plane *mp = p == 0u && !packed ? &map->full : &map->chroma;
+        const size_t bpp = packed ? 4u : fxd_pixfmt_plane_bpp(fmt, p);
+        if (ss[p] < (size_t)mp->src_width * bpp || ds[p] < (size_t)mp->width * bpp)
+            return FXD_E_STRIDE;
+    }
+    return FXD_OK;
+}
+
+int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
+                     uint32_t y0, uint32_t y1)
+{
+    unsigned p, np;
+    int st;
+    if (map == NULL || src == NULL || dst == NULL || map->full.type == 0u)
+        return FXD_E_ARG;
+    if (src->fmt != dst->fmt)
+        return FXD_E_FORMAT;
+    st = check_format(map, src->fmt);
+    if (st != FXD_OK)
+        return st;
+    if (src->width != map->src_width || src->height != map->src_height ||
+        dst->width != map->out_width || dst->height != map->out_height)
+        return FXD_E_SIZE;
+    if (y0 >= y1 || y1 > map->out_height)
+        return FXD_E_ARG;
+    np = fxd_pixfmt_planes(src->fmt);
+    for (p = 0; p < np; p++)
+        if (src->data[p] == NULL || dst->data[p] == NULL)
+            return FXD_E_ARG;
+    return check_strides(map, src->fmt, src->stride, dst->stride);
+}
+
+int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size_t *src_stride,
+                  const size_t *dst_stride, fxd_kernel kernel)
+{
+    const fxdi_kernels *k;
+    unsigned np, p;
+    uint32_t b;
+    int st;
+
+    if (plan == NULL || map == NULL || src_stride == NULL || dst_stride == NULL ||
+        map->full.type == 0u)
+        return FXD_E_ARG;
+    st = check_format(map, fmt);
+    if (st == FXD_OK)
+        st = check_strides(map, fmt, src_stride, dst_stride);
+    if (st != FXD_OK)
+        return st;
+    if (kernel != FXD_KERNEL_AUTO && kernel != FXD_KERNEL_SCALAR && kernel != FXD_KERNEL_SSE2 &&
+        kernel != FXD_KERNEL_AVX2 && kernel != FXD_KERNEL_NEON)
+        return FXD_E_ARG;
+    k = fxdi_kernels_get(kernel);
+    if (k == NULL)
+        return FXD_E_UNSUPPORTED;
+
+    np = fxd_pixfmt_planes(fmt);
+    plan->map = map;
+    plan->kernels = k;
+    plan->fmt = fmt;
+    plan->kernel = k->id;
+    for (p = 0; p < FXD_MAX_PLANES; p++) {
+        plan->src_stride[p] = p < np ? src_stride[p] : 0u;
+        plan->dst_stride[p] = p < np ? dst_stride[p] : 0u;
+    }
+    plan->band_h = 1;
+    while (plan->band_h * FXD_PLAN_BANDS < map->out_height)
+        plan->band_h <<= 1;
+    plan->nbands = (map->out_height + plan->band_h - 1u) / plan->band_h;
+    for (b = 0; b < plan->nbands; b++) {
+        const uint32_t y0 = b * plan->band_h;
+        const uint32_t y1 = y0 + plan->band_h < map->out_height ? y0 + plan->band_h
+                                                                : map->out_height;
+        uint32_t lo = UINT32_MAX, hi = 0;
+        band_add(&map->full, 1, y0, y1, map->src_height, &lo, &hi);
+        if (np > 1u || fxd_pixfmt_is_422(fmt))
+            band_add(&map->chroma, fxd_pixfmt_is_420(fmt) ? 2u : 1u, y0, y1, map->src_height,
+                     &lo, &hi);
+        plan->band_first[b] = (uint16_t)(lo == UINT32_MAX ? 1u : lo);
+        plan->band_last[b] = (uint16_t)(lo == UINT32_MAX ? 0u : hi);
+    }
+    return FXD_OK;
+}
+
+int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_image *dst,
+                 const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+    fxd_fill f;
+    unsigned p;
+    int st;
+    if (plan == NULL)
+        return FXD_E_ARG;
+    st = fxdi_check_frame(plan->map, src, dst, y0, y1);
+    if (st != FXD_OK)
+        return st;
+    if (src->fmt != plan->fmt)
+        return FXD_E_FORMAT;
+    for (p = 0; p < FXD_MAX_PLANES; p++)
+        if (plan->src_stride[p] != 0u &&
+            (src->stride[p] != plan->src_stride[p] || dst->stride[p] != plan->dst_stride[p]))
+            return FXD_E_STRIDE;
+    f = fill != NULL ? *fill : fxd_fill_default(plan->fmt);
+    fxdi_plan_rows((const fxdi_kernels *)plan->kernels, plan->map, src, dst, f.v, y0, y1);
+    return FXD_OK;
+}
+
+int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t *first,
+                       uint32_t *last)
+{
+    uint32_t b, lo = UINT32_MAX, hi = 0;
+    if (plan == NULL || plan->map == NULL || first == NULL || last == NULL || y0 >= y1 ||
+        y1 > plan->map->out_height)
+        return FXD_E_ARG;
+    for (b = y0 / plan->band_h; b <= (y1 - 1u) / plan->band_h; b++) {
+        if (plan->band_first[b] > plan->band_last[b])
+            continue;
+        if (plan->band_first[b] < lo)
+            lo = plan->band_first[b];
+        if (plan->band_last[b] > hi)
+            hi = plan->band_last[b];
+    }
+    *first = lo == UINT32_MAX ? 1u : lo;
+    *last = lo == UINT32_MAX ? 0u : hi;
+    return FXD_OK;
+}
+
+const char *fxd_plan_kernel_name(const fxd_plan *plan)
+{
+    return plan != NULL && plan->kernels != NULL ? ((const fxdi_kernels *)plan->kernels)->name
+                                                 : "none";
+}

@@ -1,0 +1,465 @@
+/*
+ * test_plan.c - the plan (fxdewarp/plan.h): fxd_plan_run gives fxd_remap's
+ * bytes for every map kind, format and kernel; the kernel is the plan's,
+ * not the process default's, and two threads with plans of different
+ * kernels remap at once; every error; and the slice table: the source rows
+ * fxd_plan_band_rows names are exactly the rows a band reads (a source
+ * whose other rows are garbage gives the same bytes; a band's rows are its
+ * footprint's).
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/testutil.h"
+#include "fxdewarp/mapfile.h"
+#include "fxdewarp/model.h"
+#include "fxdewarp/plan.h"
+#include "fxdewarp/remap.h"
+#include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
+
+enum { K_COORD16, K_COORD24, K_WEIGHTS, K_MESH, K_MESH_S2, NKINDS };
+
+static const fxd_kernel kernels[] = {FXD_KERNEL_SCALAR, FXD_KERNEL_SSE2, FXD_KERNEL_AVX2,
+                                     FXD_KERNEL_NEON};
+
+typedef struct rnd_ctx {
+    uint32_t sw, sh, seed;
+} rnd_ctx;
+
+static uint32_t hash3(uint32_t a, uint32_t b, uint32_t c)
+{
+    uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
+    h ^= h >> 15;
+    h *= 0x2C1B3C6Du;
+    h ^= h >> 12;
+    return h;
+}
+
+/* A smooth warp with holes, and now and then a jump anywhere. */
+static int rnd_fn(void *ctx, double u, double v, double *sx, double *sy)
+{
+    const rnd_ctx *c = ctx;
+    uint32_t h = hash3((uint32_t)(u * 2.0 + 8.0), (uint32_t)(v * 2.0 + 8.0), c->seed);
+    if (h % 11u == 0u)
+        return 0;
+    if (h % 13u == 0u) {
+        *sx = (double)(hash3(h, 1, c->seed) % (c->sw * 16u)) / 16.0 - 0.4;
+        *sy = (double)(hash3(h, 2, c->seed) % (c->sh * 16u)) / 16.0 - 0.4;
+    } else {
+        *sx = 0.43 * u + 0.08 * v + 2.3;
+        *sy = 0.12 * u + 0.61 * v + 1.4 + 0.002 * u * u;
+    }
+    return 1;
+}
+
+/* A map of kind k with the chroma `siting` (FXD_SITING_NONE, a 4:2:0
+ * siting or FXD_SITING_422). */
+static uint8_t *make_map(int k, fxd_chroma_siting siting, uint32_t ow, uint32_t oh, uint32_t sw,
+                         uint32_t sh, uint32_t seed, size_t *len)
+{
+    uint8_t *buf = NULL;
+    rnd_ctx rc;
+    rc.sw = sw;
+    rc.sh = sh;
+    rc.seed = seed;
+    if (k == K_MESH || k == K_MESH_S2) {
+        fxd_mesh_opts o = fxd_mesh_opts_default();
+        o.siting = siting;
+        if (k == K_MESH_S2) {
+            o.step = 2;
+            o.frac_bits = 5;
+            o.vertex_format = FXD_EFMT_VERTEX_S24;
+        }
+        assert_int_equal(fxd_mapgen_mesh(ow, oh, sw, sh, rnd_fn, &rc, &o, &buf, len, NULL),
+                         FXD_OK);
+    } else {
+        fxd_mapgen_opts o = fxd_mapgen_opts_default();
+        o.siting = siting;
+        o.frac_bits = k == K_COORD16 ? 5u : k == K_WEIGHTS ? 6u : 8u;
+        o.kind = k == K_WEIGHTS ? FXD_KIND_WEIGHTS : FXD_KIND_COORD;
+        if (k == K_COORD24)
+            o.entry_format = FXD_EFMT_COORD_U24;
+        assert_int_equal(fxd_mapgen_build(ow, oh, sw, sh, rnd_fn, &rc, &o, &buf, len), FXD_OK);
+    }
+    return buf;
+}
+
+static fxd_chroma_siting siting_for(fxd_pixfmt fmt, uint32_t i)
+{
+    if (fmt == FXD_PIX_YUYV || fmt == FXD_PIX_UYVY)
+        return FXD_SITING_422;
+    if (fmt == FXD_PIX_NV12 || fmt == FXD_PIX_I420)
+        return i % 2u ? FXD_SITING_CENTER : FXD_SITING_LEFT;
+    return FXD_SITING_NONE;
+}
+
+static const fxd_pixfmt formats[] = {FXD_PIX_GRAY8, FXD_PIX_RGB24, FXD_PIX_RGBA, FXD_PIX_NV12,
+                                     FXD_PIX_I420, FXD_PIX_YUYV, FXD_PIX_UYVY};
+#define NFORMATS (sizeof formats / sizeof formats[0])
+
+static const fxd_const_image *cimg(const tu_image *t, fxd_const_image *c)
+{
+    *c = fxd_image_const(&t->img);
+    return c;
+}
+
+/* ---- Same bytes as fxd_remap ----------------------------------------------------- */
+
+static void test_run_matches_remap(void **state)
+{
+    tu_rng r;
+    uint32_t i;
+    (void)state;
+    tu_rng_seed(&r, 14);
+    for (i = 0; i < 70; i++) {
+        const fxd_pixfmt fmt = formats[i % NFORMATS];
+        const int kind = (int)((i / NFORMATS) % NKINDS);
+        const uint32_t ow = 2u * (3u + tu_rng_below(&r, 30)), oh = 2u + tu_rng_below(&r, 40);
+        const uint32_t sw = 2u * (4u + tu_rng_below(&r, 25)), sh = 4u + tu_rng_below(&r, 40);
+        size_t len;
+        uint8_t *buf = make_map(kind, siting_for(fmt, i), ow, oh, sw, sh, i, &len);
+        fxd_map m;
+        tu_image src, ref, out;
+        fxd_const_image cs;
+        size_t k;
+        assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+        tu_image_alloc(&src, fmt, sw, sh, tu_rng_below(&r, 9));
+        tu_image_randomize(&src, &r);
+        tu_image_alloc(&ref, fmt, ow, oh, tu_rng_below(&r, 5));
+        tu_image_alloc(&out, fmt, ow, oh, tu_rng_below(&r, 5));
+        assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_SCALAR), FXD_OK);
+        assert_int_equal(fxd_remap_frame(&m, cimg(&src, &cs), &ref.img, NULL), FXD_OK);
+        for (k = 0; k < sizeof kernels / sizeof kernels[0]; k++) {
+            fxd_plan plan;
+            uint32_t y0, y1;
+            int st = fxd_plan_init(&plan, &m, fmt, src.img.stride, out.img.stride, kernels[k]);
+            if (st == FXD_E_UNSUPPORTED)
+                continue; /* not on this build or CPU */
+            assert_int_equal(st, FXD_OK);
+            assert_int_equal(plan.kernel, kernels[k]);
+            tu_image_randomize(&out, &r);
+            /* random bands that partition the frame */
+            for (y0 = 0; y0 < oh; y0 = y1) {
+                y1 = y0 + 1u + tu_rng_below(&r, 9);
+                if (y1 > oh)
+                    y1 = oh;
+                assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &out.img, NULL, y0, y1),
+                                 FXD_OK);
+            }
+            if (!tu_image_equal(&ref.img, &out.img))
+                fail_msg("map %u (%s, kind %d, %ux%u from %ux%u): kernel %s differs", i,
+                         fxd_pixfmt_name(fmt), kind, ow, oh, sw, sh, fxd_plan_kernel_name(&plan));
+            assert_true(tu_image_guards_ok(&out));
+        }
+        assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);
+        tu_image_free(&src);
+        tu_image_free(&ref);
+        tu_image_free(&out);
+        free(buf);
+    }
+}
+
+/* ---- The plan's kernel, not the process's ---------------------------------------- */
+
+typedef struct job {
+    const fxd_plan *plan;
+    const fxd_const_image *src;
+    fxd_image *dst;
+    int rounds, status;
+} job;
+
+static void *run_job(void *arg)
+{
+    job *j = arg;
+    int i;
+    for (i = 0; i < j->rounds && j->status == FXD_OK; i++)
+        j->status = fxd_plan_run(j->plan, j->src, j->dst, NULL, 0, j->dst->height);
+    return NULL;
+}
+
+static void test_plan_kernel_is_its_own(void **state)
+{
+    size_t len;
+    uint8_t *buf = make_map(K_MESH, FXD_SITING_CENTER, 190, 77, 150, 120, 3, &len);
+    fxd_map m;
+    tu_image src, ref, a, b;
+    fxd_const_image cs;
+    fxd_plan pa, pb;
+    fxd_kernel fast = FXD_KERNEL_SCALAR;
+    job ja, jb;
+    pthread_t ta, tb;
+    tu_rng r;
+    size_t k;
+    (void)state;
+    tu_rng_seed(&r, 5);
+    assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+    tu_image_alloc(&src, FXD_PIX_NV12, 150, 120, 3);
+    tu_image_randomize(&src, &r);
+    tu_image_alloc(&ref, FXD_PIX_NV12, 190, 77, 0);
+    tu_image_alloc(&a, FXD_PIX_NV12, 190, 77, 0);
+    tu_image_alloc(&b, FXD_PIX_NV12, 190, 77, 0);
+    for (k = 1; k < sizeof kernels / sizeof kernels[0]; k++)
+        if (fxd_plan_init(&pa, &m, FXD_PIX_NV12, src.img.stride, a.img.stride, kernels[k]) ==
+            FXD_OK)
+            fast = kernels[k];
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_SCALAR), FXD_OK);
+    assert_int_equal(fxd_remap_frame(&m, cimg(&src, &cs), &ref.img, NULL), FXD_OK);
+    assert_int_equal(fxd_plan_init(&pa, &m, FXD_PIX_NV12, src.img.stride, a.img.stride, fast),
+                     FXD_OK);
+    assert_int_equal(fxd_plan_init(&pb, &m, FXD_PIX_NV12, src.img.stride, b.img.stride,
+                                   FXD_KERNEL_SCALAR),
+                     FXD_OK);
+    /* the process default changes; the plans do not */
+    assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);
+    assert_int_equal(pa.kernel, fast);
+    assert_int_equal(pb.kernel, FXD_KERNEL_SCALAR);
+    assert_string_equal(fxd_plan_kernel_name(&pb), "scalar");
+    ja.plan = &pa;
+    jb.plan = &pb;
+    ja.src = jb.src = &cs;
+    ja.dst = &a.img;
+    jb.dst = &b.img;
+    ja.rounds = jb.rounds = 20;
+    ja.status = jb.status = FXD_OK;
+    assert_int_equal(pthread_create(&ta, NULL, run_job, &ja), 0);
+    assert_int_equal(pthread_create(&tb, NULL, run_job, &jb), 0);
+    assert_int_equal(pthread_join(ta, NULL), 0);
+    assert_int_equal(pthread_join(tb, NULL), 0);
+    assert_int_equal(ja.status, FXD_OK);
+    assert_int_equal(jb.status, FXD_OK);
+    assert_true(tu_image_equal(&ref.img, &a.img));
+    assert_true(tu_image_equal(&ref.img, &b.img));
+    tu_image_free(&src);
+    tu_image_free(&ref);
+    tu_image_free(&a);
+    tu_image_free(&b);
+    free(buf);
+}
+
+/* ---- Errors ------------------------------------------------------------------------ */
+
+static void test_errors(void **state)
+{
+    size_t len, len422;
+    uint8_t *buf = make_map(K_COORD16, FXD_SITING_NONE, 20, 10, 30, 20, 1, &len);
+    uint8_t *b422 = make_map(K_COORD24, FXD_SITING_422, 20, 10, 30, 20, 2, &len422);
+    fxd_map m, m422, empty;
+    fxd_plan plan;
+    tu_image src, dst, nv;
+    fxd_const_image cs, cn;
+    const size_t ss[3] = {30, 0, 0}, ds[3] = {20, 0, 0}, small[3] = {29, 0, 0}, dsmall[3] = {19, 0, 0};
+    (void)state;
+    assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+    assert_int_equal(fxd_map_open(&m422, b422, len422), FXD_OK);
+    memset(&empty, 0, sizeof empty);
+    assert_int_equal(fxd_plan_init(NULL, &m, FXD_PIX_GRAY8, ss, ds, 0), FXD_E_ARG);
+    assert_int_equal(fxd_plan_init(&plan, NULL, FXD_PIX_GRAY8, ss, ds, 0), FXD_E_ARG);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, NULL, ds, 0), FXD_E_ARG);
+    assert_int_equal(fxd_plan_init(&plan, &empty, FXD_PIX_GRAY8, ss, ds, 0), FXD_E_ARG);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_NONE, ss, ds, 0), FXD_E_FORMAT);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_NV12, ss, ds, 0), FXD_E_FORMAT);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_YUYV, ss, ds, 0), FXD_E_FORMAT);
+    assert_int_equal(fxd_plan_init(&plan, &m422, FXD_PIX_I420, ss, ds, 0), FXD_E_FORMAT);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, small, ds, 0), FXD_E_STRIDE);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, dsmall, 0), FXD_E_STRIDE);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_RGB24, ss, ds, 0), FXD_E_STRIDE);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, (fxd_kernel)77), FXD_E_ARG);
+#if !defined(__x86_64__)
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_AVX2),
+                     FXD_E_UNSUPPORTED);
+#endif
+#if !defined(__aarch64__) && !defined(__ARM_NEON)
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_NEON),
+                     FXD_E_UNSUPPORTED);
+#endif
+
+    tu_image_alloc(&src, FXD_PIX_GRAY8, 30, 20, 2);
+    tu_image_alloc(&dst, FXD_PIX_GRAY8, 20, 10, 2);
+    tu_image_alloc(&nv, FXD_PIX_NV12, 30, 20, 2);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, src.img.stride, dst.img.stride,
+                                   FXD_KERNEL_AUTO),
+                     FXD_OK);
+    assert_int_not_equal(plan.kernel, FXD_KERNEL_AUTO);
+    assert_int_equal(fxd_plan_run(NULL, cimg(&src, &cs), &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run(&plan, NULL, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &dst.img, NULL, 5, 5), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &dst.img, NULL, 0, 11), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run(&plan, cimg(&nv, &cn), &dst.img, NULL, 0, 10), FXD_E_FORMAT);
+    dst.img.width = 19;
+    assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &dst.img, NULL, 0, 10), FXD_E_SIZE);
+    dst.img.width = 20;
+    dst.img.stride[0]++; /* not the planned stride */
+    assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &dst.img, NULL, 0, 10), FXD_E_STRIDE);
+    dst.img.stride[0]--;
+    assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &dst.img, NULL, 0, 10), FXD_OK);
+    {
+        uint32_t first, last;
+        assert_int_equal(fxd_plan_band_rows(&plan, 3, 3, &first, &last), FXD_E_ARG);
+        assert_int_equal(fxd_plan_band_rows(&plan, 0, 11, &first, &last), FXD_E_ARG);
+        assert_int_equal(fxd_plan_band_rows(&plan, 0, 10, NULL, &last), FXD_E_ARG);
+        assert_int_equal(fxd_plan_band_rows(NULL, 0, 10, &first, &last), FXD_E_ARG);
+    }
+    tu_image_free(&src);
+    tu_image_free(&dst);
+    tu_image_free(&nv);
+    free(buf);
+    free(b422);
+}
+
+/* ---- The slice table ------------------------------------------------------------- */
+
+/* Rows [first, last] of src kept, every other row overwritten with noise:
+ * what a band may find in a line buffer beyond the rows it was promised.
+ * A 4:2:0 chroma row c stays when luma row 2c does. */
+static void keep_rows(const tu_image *src, tu_image *win, uint32_t first, uint32_t last, tu_rng *r)
+{
+    const unsigned np = fxd_pixfmt_planes(src->img.fmt);
+    const int sub = fxd_pixfmt_is_420(src->img.fmt);
+    unsigned p;
+    uint32_t y, h, x;
+    for (p = 0; p < np; p++) {
+        uint32_t pw, ph;
+        size_t row;
+        fxd_plane_dims(src->img.fmt, p, src->img.width, src->img.height, &pw, &ph);
+        row = (size_t)pw * fxd_pixfmt_plane_bpp(src->img.fmt, p);
+        h = ph;
+        for (y = 0; y < h; y++) {
+            const uint32_t ly = p != 0u && sub ? 2u * y : y;
+            uint8_t *d = win->img.data[p] + (size_t)y * win->img.stride[p];
+            if (ly >= first && ly <= last)
+                memcpy(d, src->img.data[p] + (size_t)y * src->img.stride[p], row);
+            else
+                for (x = 0; x < row; x++)
+                    d[x] = (uint8_t)tu_rng_u32(r);
+        }
+    }
+}
+
+static void test_band_rows(void **state)
+{
+    tu_rng r;
+    uint32_t i;
+    (void)state;
+    tu_rng_seed(&r, 77);
+    for (i = 0; i < 42; i++) {
+        const fxd_pixfmt fmt = formats[i % NFORMATS];
+        const int kind = (int)((i / 3u) % NKINDS);
+        const uint32_t ow = 2u * (4u + tu_rng_below(&r, 40)), oh = 20u + tu_rng_below(&r, 300);
+        const uint32_t sw = 2u * (8u + tu_rng_below(&r, 30)), sh = 8u + tu_rng_below(&r, 200);
+        size_t len;
+        uint8_t *buf = make_map(kind, siting_for(fmt, i), ow, oh, sw, sh, 100u + i, &len);
+        fxd_map m;
+        fxd_plan plan;
+        tu_image src, win, ref, out;
+        fxd_const_image cs, cw;
+        uint32_t y0;
+        assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+        tu_image_alloc(&src, fmt, sw, sh, 1);
+        tu_image_randomize(&src, &r);
+        tu_image_alloc(&win, fmt, sw, sh, 1);
+        tu_image_alloc(&ref, fmt, ow, oh, 0);
+        tu_image_alloc(&out, fmt, ow, oh, 0);
+        assert_int_equal(fxd_plan_init(&plan, &m, fmt, src.img.stride, out.img.stride,
+                                       FXD_KERNEL_AUTO),
+                         FXD_OK);
+        assert_true(plan.band_h >= 1u && (plan.band_h & (plan.band_h - 1u)) == 0u);
+        assert_true(plan.nbands <= FXD_PLAN_BANDS);
+        assert_true(plan.nbands * plan.band_h >= oh && (plan.nbands - 1u) * plan.band_h < oh);
+        assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &ref.img, NULL, 0, oh), FXD_OK);
+        for (y0 = 0; y0 < oh; y0 += plan.band_h) {
+            const uint32_t y1 = y0 + plan.band_h < oh ? y0 + plan.band_h : oh;
+            uint32_t first, last;
+            fxd_rect o, fr;
+            assert_int_equal(fxd_plan_band_rows(&plan, y0, y1, &first, &last), FXD_OK);
+            /* exactly the full plane's footprint, widened by the chroma's */
+            o.x = 0;
+            o.w = ow;
+            o.y = y0;
+            o.h = y1 - y0;
+            assert_int_equal(fxd_map_plane_footprint(&m.full, &o, &fr), FXD_OK);
+            if (fr.h != 0u) {
+                assert_true(first <= fr.y);
+                assert_true(last >= fr.y + fr.h - 1u);
+            }
+            if (first <= last) {
+                assert_true(last < sh);
+            } else {
+                assert_int_equal(fr.h, 0);
+            }
+            /* enough: the band's bytes from a source holding only those rows */
+            keep_rows(&src, &win, first, last, &r);
+            assert_int_equal(fxd_plan_run(&plan, cimg(&win, &cw), &out.img, NULL, y0, y1),
+                             FXD_OK);
+        }
+        if (!tu_image_equal(&ref.img, &out.img))
+            fail_msg("map %u (%s, kind %d): a band read a row outside its band_rows", i,
+                     fxd_pixfmt_name(fmt), kind);
+        /* a band of several table bands is their union */
+        if (plan.nbands >= 3u) {
+            uint32_t f1, l1, f2, l2, f, l;
+            assert_int_equal(fxd_plan_band_rows(&plan, 0, plan.band_h, &f1, &l1), FXD_OK);
+            assert_int_equal(fxd_plan_band_rows(&plan, plan.band_h, 2u * plan.band_h, &f2, &l2),
+                             FXD_OK);
+            assert_int_equal(fxd_plan_band_rows(&plan, 0, 2u * plan.band_h, &f, &l), FXD_OK);
+            if (f1 <= l1 && f2 <= l2) {
+                assert_int_equal(f, f1 < f2 ? f1 : f2);
+                assert_int_equal(l, l1 > l2 ? l1 : l2);
+            }
+        }
+        tu_image_free(&src);
+        tu_image_free(&win);
+        tu_image_free(&ref);
+        tu_image_free(&out);
+        free(buf);
+    }
+}
+
+/* A map that reads nothing: every band's rows are empty. */
+static int nowhere(void *ctx, double u, double v, double *sx, double *sy)
+{
+    (void)ctx;
+    (void)u;
+    (void)v;
+    (void)sx;
+    (void)sy;
+    return 0;
+}
+
+static void test_band_rows_empty(void **state)
+{
+    fxd_mapgen_opts o = fxd_mapgen_opts_default();
+    uint8_t *buf = NULL;
+    size_t len;
+    fxd_map m;
+    fxd_plan plan;
+    const size_t ss[3] = {16, 0, 0}, ds[3] = {12, 0, 0};
+    uint32_t first, last;
+    (void)state;
+    assert_int_equal(fxd_mapgen_build(12, 9, 16, 8, nowhere, NULL, &o, &buf, &len), FXD_OK);
+    assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_SCALAR), FXD_OK);
+    assert_int_equal(fxd_plan_band_rows(&plan, 0, 9, &first, &last), FXD_OK);
+    assert_true(first > last);
+    free(buf);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_run_matches_remap),
+        cmocka_unit_test(test_plan_kernel_is_its_own),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_band_rows),
+        cmocka_unit_test(test_band_rows_empty),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -35,6 +35,7 @@
 #include "fxdewarp/mapfile.h"
 #include "fxdewarp/mesh.h"
 #include "fxdewarp/model.h"
+#include "fxdewarp/plan.h"
 #include "fxdewarp/remap.h"
 #include "fxdewarp/status.h"
 
@@ -126,6 +127,7 @@ static const doc_row k_rows[] = {
     { FXD_E_UNSUPPORTED, "FXD_E_UNSUPPORTED", "feature not supported", "test_st_unsupported" },
     { FXD_E_MODEL, "FXD_E_MODEL", "lens or view parameter out of range", "test_st_model" },
     { FXD_E_SITING, "FXD_E_SITING", "chroma siting differs from the map's", "test_st_siting" },
+    { FXD_E_WINDOW, "FXD_E_WINDOW", "source window lacks rows the band reads", "test_st_window" },
 };
 
 #define N_ROWS (sizeof k_rows / sizeof k_rows[0])
@@ -1597,6 +1599,58 @@ static void test_st_siting(void **state)
     assert_int_equal(fxd_y4m_siting(FXD_Y4M_MONO), FXD_SITING_NONE);
 }
 
+/* A slice-mode window one row short of what the band reads: refused, the
+ * output untouched. */
+static int st_window_fn(void *ctx, double u, double v, double *sx, double *sy)
+{
+    (void)ctx;
+    *sx = u * 0.5 + 1.0;
+    *sy = v * 0.5 + 2.0;
+    return 1;
+}
+
+static void test_st_window(void **state)
+{
+    fxd_mapgen_opts o = fxd_mapgen_opts_default();
+    uint8_t *buf = NULL, *src, *dst;
+    size_t len;
+    fxd_map m;
+    fxd_plan plan;
+    const size_t ss[3] = {40, 0, 0}, ds[3] = {32, 0, 0};
+    fxd_const_image win;
+    fxd_image out;
+    uint32_t first, last, k;
+    (void)state;
+    assert_int_equal(fxd_mapgen_build(32, 32, 40, 40, st_window_fn, NULL, &o, &buf, &len), FXD_OK);
+    assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_SCALAR), FXD_OK);
+    assert_int_equal(fxd_plan_band_rows(&plan, 0, 32, &first, &last), FXD_OK);
+    assert_true(first < last);
+    src = calloc(40, 40);
+    dst = malloc(32 * 32);
+    assert_non_null(src);
+    assert_non_null(dst);
+    memset(dst, 0x77, 32 * 32);
+    memset(&win, 0, sizeof win);
+    win.fmt = out.fmt = FXD_PIX_GRAY8;
+    win.width = 40;
+    win.height = last - first; /* one row short */
+    win.data[0] = src + (size_t)first * 40;
+    win.stride[0] = 40;
+    out.width = out.height = 32;
+    out.data[0] = dst;
+    out.stride[0] = 32;
+    EXPECT_ST(fxd_plan_run_window(&plan, &win, first, &out, NULL, 0, 32), FXD_E_WINDOW,
+              "window missing the band's last row");
+    for (k = 0; k < 32u * 32u; k++)
+        assert_int_equal(dst[k], 0x77);
+    win.height++;
+    assert_int_equal(fxd_plan_run_window(&plan, &win, first, &out, NULL, 0, 32), FXD_OK);
+    free(src);
+    free(dst);
+    free(buf);
+}
+
 /* ======================================================================== */
 /* Tool exit codes: one test per row                                        */
 /* ======================================================================== */
@@ -2491,6 +2545,7 @@ int main(void)
         cmocka_unit_test(test_st_unsupported),
         cmocka_unit_test(test_st_model),
         cmocka_unit_test(test_st_siting),
+        cmocka_unit_test(test_st_window),
         cmocka_unit_test(test_exit_0_success),
         cmocka_unit_test(test_exit_1_usage),
         cmocka_unit_test(test_exit_2_map),

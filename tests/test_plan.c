@@ -452,6 +452,251 @@ static void test_band_rows_empty(void **state)
     free(buf);
 }
 
+/* ---- Windows and rings ------------------------------------------------------ */
+
+/* A window of src's rows [first, last] (4:2:0 chroma rows [first/2,
+ * last/2]) in exactly sized heap blocks, so a read outside it is caught
+ * (ASan, valgrind); strides as src's. */
+typedef struct window {
+    fxd_const_image img;
+    uint8_t *mem[FXD_MAX_PLANES];
+} window;
+
+static void window_make(window *w, const tu_image *src, uint32_t first, uint32_t last)
+{
+    const fxd_pixfmt fmt = src->img.fmt;
+    const unsigned np = fxd_pixfmt_planes(fmt);
+    unsigned p;
+    memset(w, 0, sizeof *w);
+    w->img.fmt = fmt;
+    w->img.width = src->img.width;
+    w->img.height = last - first + 1u;
+    for (p = 0; p < np; p++) {
+        const int sub = p != 0u && fxd_pixfmt_is_420(fmt);
+        const uint32_t r0 = sub ? first / 2u : first, r1 = sub ? last / 2u : last;
+        uint32_t pw, ph;
+        size_t row, ss = src->img.stride[p];
+        fxd_plane_dims(fmt, p, src->img.width, src->img.height, &pw, &ph);
+        row = (size_t)pw * fxd_pixfmt_plane_bpp(fmt, p);
+        w->mem[p] = malloc(ss * (r1 - r0) + row);
+        assert_non_null(w->mem[p]);
+        memcpy(w->mem[p], src->img.data[p] + (size_t)r0 * ss, ss * (r1 - r0) + row);
+        w->img.data[p] = w->mem[p];
+        w->img.stride[p] = ss;
+    }
+}
+
+static void window_free(window *w)
+{
+    unsigned p;
+    for (p = 0; p < FXD_MAX_PLANES; p++)
+        free(w->mem[p]);
+}
+
+static void test_window(void **state)
+{
+    tu_rng r;
+    uint32_t i;
+    (void)state;
+    tu_rng_seed(&r, 31);
+    for (i = 0; i < 35; i++) {
+        const fxd_pixfmt fmt = formats[i % NFORMATS];
+        const int kind = (int)((i / NFORMATS) % NKINDS);
+        const uint32_t ow = 2u * (4u + tu_rng_below(&r, 40)), oh = 20u + tu_rng_below(&r, 300);
+        const uint32_t sw = 2u * (8u + tu_rng_below(&r, 30)), sh = 8u + tu_rng_below(&r, 200);
+        size_t len;
+        uint8_t *buf = make_map(kind, siting_for(fmt, i), ow, oh, sw, sh, 300u + i, &len);
+        fxd_map m;
+        fxd_plan plan;
+        tu_image src, ref, out;
+        fxd_const_image cs;
+        uint32_t y0, bad = 0;
+        assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+        tu_image_alloc(&src, fmt, sw, sh, 2);
+        tu_image_randomize(&src, &r);
+        tu_image_alloc(&ref, fmt, ow, oh, 0);
+        tu_image_alloc(&out, fmt, ow, oh, 0);
+        assert_int_equal(fxd_plan_init(&plan, &m, fmt, src.img.stride, out.img.stride,
+                                       FXD_KERNEL_AUTO),
+                         FXD_OK);
+        assert_int_equal(fxd_plan_run(&plan, cimg(&src, &cs), &ref.img, NULL, 0, oh), FXD_OK);
+        tu_image_randomize(&out, &r);
+        for (y0 = 0; y0 < oh; y0 += plan.band_h) {
+            const uint32_t y1 = y0 + plan.band_h < oh ? y0 + plan.band_h : oh;
+            uint32_t first, last;
+            window w;
+            assert_int_equal(fxd_plan_band_rows(&plan, y0, y1, &first, &last), FXD_OK);
+            if (first > last) { /* reads nothing: any one row will do */
+                first = 0;
+                last = 0;
+            }
+            if (fxd_pixfmt_is_420(fmt))
+                first &= ~1u;
+            window_make(&w, &src, first, last);
+            assert_int_equal(fxd_plan_run_window(&plan, &w.img, first, &out.img, NULL, y0, y1),
+                             FXD_OK);
+            /* one row short at either end: refused, nothing written */
+            if (last > first + 1u && !bad) {
+                tu_image before;
+                window s;
+                tu_image_alloc(&before, fmt, ow, oh, 0);
+                memcpy(before.buf.p, out.buf.p, out.buf.len);
+                window_make(&s, &src, first, last - 1u);
+                assert_int_equal(fxd_plan_run_window(&plan, &s.img, first, &out.img, NULL, y0,
+                                                     y1),
+                                 FXD_E_WINDOW);
+                window_free(&s);
+                if (!fxd_pixfmt_is_420(fmt)) {
+                    window_make(&s, &src, first + 1u, last);
+                    assert_int_equal(fxd_plan_run_window(&plan, &s.img, first + 1u, &out.img,
+                                                         NULL, y0, y1),
+                                     FXD_E_WINDOW);
+                    window_free(&s);
+                }
+                assert_memory_equal(before.buf.p, out.buf.p, out.buf.len);
+                tu_image_free(&before);
+                bad = 1;
+            }
+            window_free(&w);
+        }
+        if (!tu_image_equal(&ref.img, &out.img))
+            fail_msg("map %u (%s, kind %d): the windowed bands differ from the frame", i,
+                     fxd_pixfmt_name(fmt), kind);
+        tu_image_free(&src);
+        tu_image_free(&ref);
+        tu_image_free(&out);
+        free(buf);
+    }
+}
+
+static void test_window_errors(void **state)
+{
+    size_t len;
+    uint8_t *buf = make_map(K_COORD16, FXD_SITING_CENTER, 20, 10, 30, 20, 1, &len);
+    fxd_map m;
+    fxd_plan plan;
+    tu_image src, dst;
+    fxd_const_image cs, w;
+    (void)state;
+    assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+    tu_image_alloc(&src, FXD_PIX_NV12, 30, 20, 0);
+    tu_image_alloc(&dst, FXD_PIX_NV12, 20, 10, 0);
+    assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_NV12, src.img.stride, dst.img.stride,
+                                   FXD_KERNEL_SCALAR),
+                     FXD_OK);
+    w = *cimg(&src, &cs);
+    assert_int_equal(fxd_plan_run_window(NULL, &w, 0, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run_window(&plan, NULL, 0, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_OK);
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 1, &dst.img, NULL, 0, 10), FXD_E_SIZE);
+    w.height = 4;
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 3, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 20, &dst.img, NULL, 0, 10), FXD_E_SIZE);
+    w.width = 29;
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_E_SIZE);
+    w.width = 30;
+    w.fmt = FXD_PIX_I420;
+    assert_int_equal(fxd_plan_run_window(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_E_FORMAT);
+    assert_string_equal(fxd_status_str(FXD_E_WINDOW), "source window lacks rows the band reads");
+    tu_image_free(&src);
+    tu_image_free(&dst);
+    free(buf);
+}
+
+/* A sensor delivering `slice` rows at a time into a ring of N rows plus a
+ * mirror of the first M - 1 (the tallest window M): row r goes to ring row
+ * r mod N, and also to N + (r mod N) when that is below M - 1, so every
+ * window of up to M rows is contiguous at ring row first mod N. Each band
+ * runs as soon as its rows are in; what it finds past its window is rows
+ * the ring has overwritten or not yet written. */
+static void ring_run(const fxd_map *m, fxd_pixfmt fmt, uint32_t slice, const tu_image *src,
+                     const tu_image *ref, uint32_t *ring_rows)
+{
+    fxd_plan plan;
+    tu_image out;
+    uint32_t N, M, arrived = 0, next = 0;
+    size_t ss = src->img.stride[0];
+    uint8_t *ring;
+    assert_int_equal(fxd_pixfmt_planes(fmt), 1);
+    tu_image_alloc(&out, fmt, m->out_width, m->out_height, 0);
+    assert_int_equal(fxd_plan_init(&plan, m, fmt, src->img.stride, out.img.stride,
+                                   FXD_KERNEL_AUTO),
+                     FXD_OK);
+    assert_int_equal(fxd_slice_ring_rows(&plan, slice, &N, &M), FXD_OK);
+    assert_true(N >= M);
+    assert_true(N <= m->src_height);
+    *ring_rows = N;
+    ring = malloc(ss * (N + M - 1u));
+    assert_non_null(ring);
+    memset(ring, 0x5A, ss * (N + M - 1u));
+    while (next < plan.nbands) {
+        const uint32_t to = m->src_height - arrived < slice ? m->src_height : arrived + slice;
+        for (; arrived < to; arrived++) {
+            const uint8_t *row = src->img.data[0] + (size_t)arrived * ss;
+            memcpy(ring + (size_t)(arrived % N) * ss, row, ss);
+            if (arrived % N + 1u < M)
+                memcpy(ring + (size_t)(N + arrived % N) * ss, row, ss);
+        }
+        while (next < plan.nbands) {
+            const uint32_t y0 = next * plan.band_h;
+            const uint32_t y1 = y0 + plan.band_h < m->out_height ? y0 + plan.band_h
+                                                                   : m->out_height;
+            uint32_t first, last;
+            fxd_const_image w;
+            assert_int_equal(fxd_plan_band_rows(&plan, y0, y1, &first, &last), FXD_OK);
+            if (first <= last && last >= arrived)
+                break; /* its rows are not all in */
+            if (first > last)
+                first = last = arrived - 1u;
+            memset(&w, 0, sizeof w);
+            w.fmt = fmt;
+            w.width = m->src_width;
+            w.height = last - first + 1u;
+            w.data[0] = ring + (size_t)(first % N) * ss;
+            w.stride[0] = ss;
+            assert_int_equal(fxd_plan_run_window(&plan, &w, first, &out.img, NULL, y0, y1),
+                             FXD_OK);
+            next++;
+        }
+    }
+    if (!tu_image_equal(&ref->img, &out.img))
+        fail_msg("%s, %u-row slices, ring %u + %u rows: the output differs from the frame's",
+                 fxd_pixfmt_name(fmt), slice, N, M - 1u);
+    free(ring);
+    tu_image_free(&out);
+}
+
+static void test_ring(void **state)
+{
+    static const fxd_pixfmt ring_formats[] = {FXD_PIX_GRAY8, FXD_PIX_RGBA, FXD_PIX_YUYV};
+    tu_rng r;
+    uint32_t i;
+    (void)state;
+    tu_rng_seed(&r, 8);
+    for (i = 0; i < 12; i++) {
+        const fxd_pixfmt fmt = ring_formats[i % 3u];
+        const int kind = (int)(i % NKINDS);
+        const uint32_t ow = 2u * (8u + tu_rng_below(&r, 30)), oh = 40u + tu_rng_below(&r, 200);
+        const uint32_t sw = 2u * (8u + tu_rng_below(&r, 30)), sh = 30u + tu_rng_below(&r, 200);
+        const uint32_t slice = 1u + tu_rng_below(&r, 20);
+        size_t len;
+        uint8_t *buf = make_map(kind, siting_for(fmt, i), ow, oh, sw, sh, 500u + i, &len);
+        fxd_map m;
+        tu_image src, ref;
+        fxd_const_image cs;
+        uint32_t n;
+        assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+        tu_image_alloc(&src, fmt, sw, sh, 0);
+        tu_image_randomize(&src, &r);
+        tu_image_alloc(&ref, fmt, ow, oh, 0);
+        assert_int_equal(fxd_remap_frame(&m, cimg(&src, &cs), &ref.img, NULL), FXD_OK);
+        ring_run(&m, fmt, slice, &src, &ref, &n);
+        tu_image_free(&src);
+        tu_image_free(&ref);
+        free(buf);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -460,6 +705,9 @@ int main(void)
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_band_rows),
         cmocka_unit_test(test_band_rows_empty),
+        cmocka_unit_test(test_window),
+        cmocka_unit_test(test_window_errors),
+        cmocka_unit_test(test_ring),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -577,6 +577,24 @@ int fxd_lens_layout_coord(void *ctx, double u, double v, double *sx, double *sy)
 int fxd_mapgen_layout(const fxd_lens *lens, const fxd_layout *layout,
                       const fxd_mapgen_opts *opts, uint8_t **out, size_t *out_len);
 
+/* ---- Slice mode (sizing; the core's plan.h runs it) ------------------------ */
+
+struct fxd_plan;
+
+/**
+ * The smallest ring buffer, in source rows, that lets a sensor delivering
+ * `slice` rows at a time (in order, top to bottom) feed every band of the
+ * plan's slice table as soon as its rows have arrived, rows freed once no
+ * later band reads them (the slice being written counts as held). A ring
+ * that keeps every band's window contiguous (docs/architecture.md) adds
+ * window - 1 mirrored rows.
+ * @param ring    the ring's rows: the most rows held at once
+ * @param window  the tallest band window (fxd_plan_band_rows() of one band)
+ * @return FXD_OK; FXD_E_ARG (NULL, slice 0).
+ */
+int fxd_slice_ring_rows(const struct fxd_plan *plan, uint32_t slice, uint32_t *ring,
+                        uint32_t *window);
+
 /* ---- Tile plans ------------------------------------------------------------ */
 
 /**

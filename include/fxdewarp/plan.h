@@ -95,6 +95,25 @@ int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_ima
 int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t *first,
                        uint32_t *last);
 
+/**
+ * Slice mode: remap output rows [y0, y1) from a window of the source that
+ * holds only its rows [first, first + win->height - 1] (a line buffer, or a
+ * ring buffer whose rows the window sees in order: see docs/architecture.md
+ * for a ring that keeps every window contiguous). The same bytes as
+ * fxd_plan_run() on the whole frame, for every map kind and format.
+ * @param win    width = the map's source width, height = the rows it holds;
+ *               data[p] is the window's first row of plane p: source row
+ *               `first`, for 4:2:0 chroma row first / 2 (first even); the
+ *               strides are the planned ones
+ * @param first  the full-plane source row of the window's first row
+ * @return fxd_plan_run()'s statuses; FXD_E_SIZE (the window is not the
+ *         source's width or leaves it); FXD_E_ARG (an odd `first` with 4:2:0);
+ *         FXD_E_WINDOW (the window lacks rows fxd_plan_band_rows() names for
+ *         the band). Nothing is written unless FXD_OK is returned.
+ */
+int fxd_plan_run_window(const fxd_plan *plan, const fxd_const_image *win, uint32_t first,
+                        const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1);
+
 /** Name of the plan's kernel: "scalar", "sse2", "avx2" or "neon". */
 const char *fxd_plan_kernel_name(const fxd_plan *plan);
 

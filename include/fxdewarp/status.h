@@ -63,7 +63,8 @@ typedef enum fxd_status {
     FXD_E_TRUNCATED = -44,   /* stream or file ends inside a frame or a header */
     FXD_E_UNSUPPORTED = -45, /* valid input using a feature this build does not support */
     FXD_E_MODEL = -46,       /* lens or view parameters outside their domain */
-    FXD_E_SITING = -47       /* stream chroma siting differs from the map's */
+    FXD_E_SITING = -47,      /* stream chroma siting differs from the map's */
+    FXD_E_WINDOW = -48       /* a source window lacks rows the output band reads */
 } fxd_status;
 
 /** Short, constant, human-readable text for a status (never NULL). */

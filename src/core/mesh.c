@@ -133,6 +133,11 @@ static inline void put_u24_pair(uint8_t *e, uint32_t qx, uint32_t qy)
 #endif
 }
 
+#if FXD_SMALL_CODE
+/* One store for both entry formats (esz 4: u16, 6: u24). */
+#define put_pair(e, qx, qy) (esz == 4u ? put_u16_pair(e, qx, qy) : put_u24_pair(e, qx, qy))
+#endif
+
 /* One stretch of pixels inside a cell: P steps by (dx, dy); round
  * (+ 2^(h-1) >> h, UQ16.F offset by O), remove O (wrapping above the
  * largest position when q < O), clamp (CLAMP 1), store. */
@@ -160,6 +165,9 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
     const uint32_t S = 1u << m->s, rnd2 = m->rnd2, off = m->off;
     const uint32_t xmax = m->xmax, ymax = m->ymax;
     const unsigned cy = m->half, h = m->h;
+#if FXD_SMALL_CODE
+    const unsigned esz = ofmt == FXD_EFMT_COORD_U16 ? 4u : 6u;
+#endif
     uint32_t i = x >> m->s, a = x & (S - 1u);
     uint32_t lx = column(m, i, 0), ly = column(m, i, cy);
     uint32_t dx = column(m, i + 1u, 0) - lx, dy = column(m, i + 1u, cy) - ly;
@@ -172,6 +180,10 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
         const uint32_t ex = px + (run - 1u) * dx, ey = py + (run - 1u) * dy;
         const int inside = !FXD_SMALL_CODE && FXD_MESH_IN(px, xmax) && FXD_MESH_IN(ex, xmax) &&
                            FXD_MESH_IN(py, ymax) && FXD_MESH_IN(ey, ymax);
+#if FXD_SMALL_CODE
+        (void)inside;
+        FXD_MESH_RUN(put_pair, esz, 1)
+#else
         if (ofmt == FXD_EFMT_COORD_U16) {
             if (inside)
                 FXD_MESH_RUN(put_u16_pair, 4u, 0)
@@ -183,6 +195,7 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
             else
                 FXD_MESH_RUN(put_u24_pair, 6u, 1)
         }
+#endif
         n -= run;
         if (n == 0u)
             break;

@@ -27,13 +27,17 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
 }
 
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
-                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1)
+                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
+                    const uint32_t *win)
 {
     /* Packed 4:2:2 is two lanes of image plane 0 (remap_422.h, L = 2 uv +
      * off): YUYV Y at +0, U V at +1 +3; UYVY U V at +0 +2, Y at +1. Every
      * other format: image plane p through map plane min(p, 1), 4:2:0
      * chroma rows [ceil(y0/2), ceil(y1/2)) (bands that partition the luma
-     * rows partition the chroma rows). Fill values: fill[p] on. */
+     * rows partition the chroma rows). Fill values: fill[p] on. A window
+     * (slice mode) of source rows [win[0], win[1]] (4:2:0 chroma rows
+     * [win[0]/2, win[1]/2]) takes the tile path, positions moved by its
+     * first row. */
     const unsigned packed = fxd_pixfmt_is_422(src->fmt) ? 1u : 0u;
     const unsigned yo = src->fmt == FXD_PIX_UYVY ? 1u : 0u;
     const unsigned n = packed ? 2u : fxd_pixfmt_planes(src->fmt);
@@ -41,11 +45,27 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
     for (p = 0; p < n; p++) {
         const unsigned i = packed ? 0u : p, sub = p != 0u && !packed;
         const unsigned lane = packed ? 1u + 2u * p + (p != 0u ? 1u - yo : yo) : 0u;
+        const unsigned nch = packed ? 1u : fxd_pixfmt_plane_bpp(src->fmt, p);
+        const fxd_map_plane *mp = p != 0u ? &map->chroma : &map->full;
         const uint32_t a = sub ? y0 / 2u + (y0 & 1u) : y0, b = sub ? y1 / 2u + (y1 & 1u) : y1;
-        if (a < b)
-            fxdi_run_plane(k, p != 0u ? &map->chroma : &map->full,
-                           packed ? 1u : fxd_pixfmt_plane_bpp(src->fmt, p), lane, src->data[i],
-                           src->stride[i], dst->data[i], dst->stride[i], fill + p, a, b);
+        fxd_rect o, r;
+        if (a >= b)
+            continue;
+        if (win == NULL) {
+            fxdi_run_plane(k, mp, nch, lane, src->data[i], src->stride[i], dst->data[i],
+                           dst->stride[i], fill + p, a, b);
+            continue;
+        }
+        o.x = r.x = 0;
+        o.w = mp->width;
+        r.w = mp->src_width;
+        o.y = a;
+        o.h = b - a;
+        r.y = sub ? win[0] / 2u : win[0];
+        r.h = (sub ? win[1] / 2u : win[1]) - r.y + 1u;
+        fxdi_tile_plane(k, mp, nch, lane, src->data[i], src->stride[i],
+                        dst->data[i] + (size_t)a * dst->stride[i], dst->stride[i], fill + p, &o,
+                        &r);
     }
 }
 
@@ -187,15 +207,31 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
     return FXD_OK;
 }
 
-int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_image *dst,
-                 const fxd_fill *fill, uint32_t y0, uint32_t y1)
+/* fxd_plan_run and fxd_plan_run_window: src is the whole source, or a
+ * window of its rows [first, first + src->height - 1] (window != 0). */
+static int plan_run(const fxd_plan *plan, const fxd_const_image *src, int window,
+                    uint32_t first, const fxd_image *dst, const fxd_fill *fill, uint32_t y0,
+                    uint32_t y1)
 {
+    const fxd_map *map;
+    fxd_const_image whole;
     fxd_fill f;
+    uint32_t win[2], need[2];
     unsigned p;
     int st;
-    if (plan == NULL)
+    if (plan == NULL || plan->map == NULL || src == NULL)
         return FXD_E_ARG;
-    st = fxdi_check_frame(plan->map, src, dst, y0, y1);
+    map = plan->map;
+    whole = *src;
+    if (window) {
+        if (src->fmt != plan->fmt)
+            return FXD_E_FORMAT;
+        if (src->width != map->src_width || src->height == 0u || first >= map->src_height ||
+            src->height > map->src_height - first)
+            return FXD_E_SIZE;
+        whole.height = map->src_height; /* the frame checks, the window standing for it */
+    }
+    st = fxdi_check_frame(map, &whole, dst, y0, y1);
     if (st != FXD_OK)
         return st;
     if (src->fmt != plan->fmt)
@@ -204,9 +240,31 @@ int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_ima
         if (plan->src_stride[p] != 0u &&
             (src->stride[p] != plan->src_stride[p] || dst->stride[p] != plan->dst_stride[p]))
             return FXD_E_STRIDE;
+    if (window) {
+        if (fxd_pixfmt_is_420(plan->fmt) && (first & 1u) != 0u)
+            return FXD_E_ARG; /* a 4:2:0 window starts on a chroma row */
+        win[0] = first;
+        win[1] = first + src->height - 1u;
+        (void)fxd_plan_band_rows(plan, y0, y1, &need[0], &need[1]);
+        if (need[0] <= need[1] && (need[0] < win[0] || need[1] > win[1]))
+            return FXD_E_WINDOW;
+    }
     f = fill != NULL ? *fill : fxd_fill_default(plan->fmt);
-    fxdi_plan_rows((const fxdi_kernels *)plan->kernels, plan->map, src, dst, f.v, y0, y1);
+    fxdi_plan_rows((const fxdi_kernels *)plan->kernels, map, src, dst, f.v, y0, y1,
+                   window ? win : NULL);
     return FXD_OK;
+}
+
+int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_image *dst,
+                 const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+    return plan_run(plan, src, 0, 0, dst, fill, y0, y1);
+}
+
+int fxd_plan_run_window(const fxd_plan *plan, const fxd_const_image *win, uint32_t first,
+                        const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+    return plan_run(plan, win, 1, first, dst, fill, y0, y1);
 }
 
 int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t *first,

@@ -33,7 +33,7 @@ int fxd_remap(const fxd_map *map, const fxd_const_image *src, const fxd_image *d
     if (st != FXD_OK)
         return st;
     f = fill != NULL ? *fill : fxd_fill_default(src->fmt);
-    fxdi_plan_rows(fxdi_kernels_default(), map, src, dst, f.v, y0, y1);
+    fxdi_plan_rows(fxdi_kernels_default(), map, src, dst, f.v, y0, y1, NULL);
     return FXD_OK;
 }
 

@@ -56,9 +56,12 @@ void fxdi_row(const fxdi_kernels *k, const fxd_map_plane *mp, const uint8_t *e,
 /* Output rows [y0, y1) of a frame (plan.c): every map plane over its image
  * planes, 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)), packed 4:2:2 as two
  * lanes, through the kernels k. The caller has checked map, images and
- * band as fxd_remap() documents; fill holds the format's fill values. */
+ * band as fxd_remap() documents; fill holds the format's fill values. win:
+ * NULL, or src is a window of source rows [win[0], win[1]] that holds every
+ * row the band reads (slice mode). */
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
-                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1);
+                    const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
+                    const uint32_t *win);
 
 /* Rows [y0, y1) of one map plane in layout (nch, lane) (plan.c). */
 void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
@@ -71,6 +74,16 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
  * FXD_E_ARG (bad band, a NULL plane), FXD_E_STRIDE. */
 int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
                      uint32_t y0, uint32_t y1);
+
+/* Output rectangle o of plane mp into dst (pitch ds; dst is o's first
+ * pixel) in layout (nch, lane) from the buffer src (pitch ss) that holds
+ * source rectangle r of the plane (tile.c): positions moved by r's origin,
+ * the same row dispatch. Every valid pixel of o must read inside r (a
+ * tile plan's guarantee, or a window the slice table covers). */
+struct fxd_rect;
+void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
+                     unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
+                     const uint8_t *fill, const struct fxd_rect *o, const struct fxd_rect *r);
 
 /* The entry format of mesh chunks reading mp's source plane (src_width x
  * src_height at F = frac_bits): COORD_U16 when every position fits below

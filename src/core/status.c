@@ -51,6 +51,7 @@ const char *fxd_status_str(int status)
     case FXD_E_UNSUPPORTED: return "feature not supported";
     case FXD_E_MODEL: return "lens or view parameter out of range";
     case FXD_E_SITING: return "chroma siting differs from the map's";
+    case FXD_E_WINDOW: return "source window lacks rows the band reads";
     default: return "unknown status";
     }
 }

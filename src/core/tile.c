@@ -294,13 +294,15 @@ static void move_mesh(const fxd_map_plane *mp, const fxd_map_plane *pd, uint32_t
     }
 }
 
-/* Pixels [a, b) of row y of the plane (a tile row part), into d. */
+/* Pixels [a, b) of row y of the plane (a tile row part), into d, in
+ * layout (nch, lane), px bytes a pixel. */
 static void tile_run(const fxdi_kernels *k, const fxd_map_plane *mp, fxd_map_plane *pd,
                      uint8_t *buf, uint32_t y, uint32_t a, uint32_t b, const fxd_rect *r,
-                     const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill)
+                     const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, unsigned lane,
+                     unsigned px, const uint8_t *fill)
 {
     uint32_t n;
-    for (; a < b; a += n, d += (size_t)n * nch) {
+    for (; a < b; a += n, d += (size_t)n * px) {
         n = min_u32(b - a, CHUNK);
         if (mp->type == FXD_SECT_MESH)
             move_mesh(mp, pd, y, a, n, buf, r->x, r->y);
@@ -309,16 +311,15 @@ static void tile_run(const fxdi_kernels *k, const fxd_map_plane *mp, fxd_map_pla
                        n, buf, r->x, r->y);
         pd->width = n;
         pd->row_bytes = (size_t)n * pd->entry_size;
-        fxdi_row(k, pd, buf, src, ss, d, nch, 0, fill);
+        fxdi_row(k, pd, buf, src, ss, d, nch, lane, fill);
     }
 }
 
-/* Output rectangle o of plane mp into dst (pitch ds) from the tile buffer
- * src (pitch ss) holding source rectangle r. */
-static void tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
-                       const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                       const fxd_rect *o, const fxd_rect *r)
+void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
+                     unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
+                     const uint8_t *fill, const fxd_rect *o, const fxd_rect *r)
 {
+    const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     uint8_t buf[CHUNK * 12u];
     fxd_map_plane pd; /* a dense plane over the moved entries in buf, reading the tile */
     uint32_t j;
@@ -347,11 +348,11 @@ static void tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned 
         uint32_t s0, s1, end = o->x;
         fxdi_span_it it;
         if (r->w == 0u) { /* no valid pixel in the tile */
-            fxdi_fill_run(d, o->w, nch, fill);
+            fxdi_fill_layout(d, o->w, nch, lane, fill);
             continue;
         }
         if (mp->type != FXD_SECT_MESH) {
-            tile_run(k, mp, &pd, buf, y, o->x, xb, r, src, ss, d, nch, fill);
+            tile_run(k, mp, &pd, buf, y, o->x, xb, r, src, ss, d, nch, lane, px, fill);
             continue;
         }
         fxdi_span_first(mp, y, &it);
@@ -360,12 +361,12 @@ static void tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned 
             s1 = min_u32(s1, xb);
             if (s0 >= s1)
                 continue;
-            fxdi_fill_run(d + (size_t)(end - o->x) * nch, s0 - end, nch, fill);
-            tile_run(k, mp, &pd, buf, y, s0, s1, r, src, ss, d + (size_t)(s0 - o->x) * nch, nch,
-                     fill);
+            fxdi_fill_layout(d + (size_t)(end - o->x) * px, s0 - end, nch, lane, fill);
+            tile_run(k, mp, &pd, buf, y, s0, s1, r, src, ss, d + (size_t)(s0 - o->x) * px, nch,
+                     lane, px, fill);
             end = s1;
         }
-        fxdi_fill_run(d + (size_t)(end - o->x) * nch, xb - end, nch, fill);
+        fxdi_fill_layout(d + (size_t)(end - o->x) * px, xb - end, nch, lane, fill);
     }
 }
 
@@ -405,16 +406,12 @@ int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
     }
     f = fill != NULL ? *fill : fxd_fill_default(src->fmt);
     ks = fxdi_kernels_default();
-
-    tile_plane(ks, &map->full, fxd_pixfmt_plane_bpp(src->fmt, 0), src->data[0], src->stride[0],
-               dst->data[0], dst->stride[0], f.v, &o[0], &r[0]);
-    if (src->fmt == FXD_PIX_NV12) {
-        tile_plane(ks, &map->chroma, 2, src->data[1], src->stride[1], dst->data[1],
-                   dst->stride[1], f.v + 1, &o[1], &r[1]);
-    } else if (src->fmt == FXD_PIX_I420) {
-        for (p = 1; p < 3u; p++)
-            tile_plane(ks, &map->chroma, 1, src->data[p], src->stride[p], dst->data[p],
-                       dst->stride[p], f.v + p, &o[1], &r[1]);
+    /* image plane p through map plane min(p, 1), fill values from f.v[p] */
+    for (p = 0; p < np; p++) {
+        const unsigned k = p == 0u ? 0u : 1u;
+        fxdi_tile_plane(ks, k ? &map->chroma : &map->full, fxd_pixfmt_plane_bpp(src->fmt, p), 0,
+                        src->data[p], src->stride[p], dst->data[p], dst->stride[p], f.v + p,
+                        &o[k], &r[k]);
     }
     return FXD_OK;
 }

@@ -282,6 +282,17 @@ static void test_errors(void **state)
                      FXD_E_UNSUPPORTED);
 #endif
 
+    {
+        /* a stride the SIMD kernels cannot address: scalar, and said so */
+        const size_t wide[3] = {40000, 0, 0};
+        size_t k;
+        assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, wide, ds, FXD_KERNEL_AUTO), FXD_OK);
+        assert_int_equal(plan.kernel, FXD_KERNEL_SCALAR);
+        for (k = 1; k < sizeof kernels / sizeof kernels[0]; k++) {
+            int st = fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, wide, ds, kernels[k]);
+            assert_int_equal(st, FXD_E_UNSUPPORTED);
+        }
+    }
     tu_image_alloc(&src, FXD_PIX_GRAY8, 30, 20, 2);
     tu_image_alloc(&dst, FXD_PIX_GRAY8, 20, 10, 2);
     tu_image_alloc(&nv, FXD_PIX_NV12, 30, 20, 2);

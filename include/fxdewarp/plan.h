@@ -68,7 +68,10 @@ typedef struct fxd_plan {
  *         a 4:2:0 format with a map that has no 4:2:0 chroma section,
  *         YUYV/UYVY with one that has no 4:2:2 chroma section);
  *         FXD_E_STRIDE (a stride below a row's bytes); FXD_E_UNSUPPORTED
- *         (this build or CPU lacks `kernel`; FXD_E_ARG for an unknown value).
+ *         (this build or CPU lacks `kernel`, or a SIMD kernel is asked for
+ *         with a stride above 32767 bytes, which only the scalar kernel
+ *         addresses: FXD_KERNEL_AUTO then binds the scalar one, and
+ *         plan->kernel says so); FXD_E_ARG for an unknown kernel value.
  *         The band table is one walk of the map (for a mesh, its positions).
  */
 int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size_t *src_stride,

@@ -83,6 +83,11 @@ int fxd_remap_plane_u8(const fxd_map_plane *mp, unsigned nch,
  * until changed, read once per call. Set it before starting the threads
  * that remap without plans; changing it while another thread is inside
  * such a call is a data race, though the call still gets a correct kernel.
+ *
+ * The SIMD kernels address source and output rows with 16-bit multiply-adds,
+ * so a plane whose stride exceeds 32767 bytes (an RGBA row above 8191
+ * pixels) runs the scalar kernel: a plan reports it (plan->kernel), the
+ * calls without a plan take it silently.
  */
 typedef enum fxd_kernel {
     FXD_KERNEL_AUTO = 0,   /* the fastest kernel this build and CPU offer (default) */

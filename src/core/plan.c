@@ -178,8 +178,20 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
     k = fxdi_kernels_get(kernel);
     if (k == NULL)
         return FXD_E_UNSUPPORTED;
-
     np = fxd_pixfmt_planes(fmt);
+    /* The SIMD kernels address rows with 16-bit multiply-adds: above
+     * FXDI_SIMD_MAX_STRIDE bytes only the scalar kernel runs, and the plan
+     * says so (AUTO binds it; an explicit SIMD kernel is refused). */
+#if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
+    for (p = 0; p < np; p++)
+        if (k->id != FXD_KERNEL_SCALAR &&
+            (src_stride[p] > FXDI_SIMD_MAX_STRIDE || dst_stride[p] > FXDI_SIMD_MAX_STRIDE)) {
+            if (kernel != FXD_KERNEL_AUTO)
+                return FXD_E_UNSUPPORTED;
+            k = fxdi_kernels_get(FXD_KERNEL_SCALAR);
+        }
+#endif
+
     plan->map = map;
     plan->kernels = k;
     plan->fmt = fmt;

@@ -315,6 +315,17 @@ $(BENCH_CV_OBJ): tools/bench_opencv.cpp $(CFG)/cc.stamp $(CFG)/opencv.stamp
 	  $(DEPFLAGS) -c $< -o $@
 endif
 
+# Host examples (examples/*.c but the firmware ones): linked as the tools
+# are; the suites run them (test_plan runs slice_ring).
+EXAMPLE_BINS := $(BUILD)/examples/slice_ring
+EXAMPLE_OBJ := $(EXAMPLE_BINS:%=%.o)
+tests: $(EXAMPLE_BINS)
+$(EXAMPLE_OBJ): $(CFG)/cc.stamp
+$(EXAMPLE_BINS): $(BUILD)/examples/%: $(BUILD)/examples/%.o $(STATIC_LIB) $(LINK_STAMPS)
+	@mkdir -p $(dir $@)
+	@$(call msg,LD,$@)
+	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(STATIC_LIB) $(LIBS) -lpthread
+
 # The fake V4L2 devices of test_cam: libv4l2 plugins.
 $(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(CFG)/cc.stamp $(CFG)/v4l2.stamp
 	@mkdir -p $(dir $@)

@@ -15,10 +15,13 @@
 #include <cmocka.h>
 
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "common/testutil.h"
+#include "fxdewarp/io.h"
 #include "fxdewarp/mapfile.h"
 #include "fxdewarp/model.h"
 #include "fxdewarp/plan.h"
@@ -708,6 +711,47 @@ static void test_ring(void **state)
     }
 }
 
+/* examples/slice_ring on a lens map (FXD_BIN: the tools' directory; the
+ * example is in ../examples; FXD_RUNNER runs target binaries). */
+static void test_example(void **state)
+{
+    const char *bin = getenv("FXD_BIN"), *runner = getenv("FXD_RUNNER");
+    char dir[] = "/tmp/fxd-plan-XXXXXX", path[512], cmd[2048], line[512] = "";
+    fxd_lens lens;
+    fxd_view view;
+    fxd_mesh_opts o = fxd_mesh_opts_default();
+    uint8_t *buf = NULL;
+    size_t len;
+    FILE *fp;
+    int rc;
+    (void)state;
+    if (bin == NULL || bin[0] == '\0') {
+        print_message("skipped: FXD_BIN is not set (run through make check)\n");
+        skip();
+    }
+    assert_int_equal(fxd_lens_init_circle(&lens, FXD_PROJ_EQUIDISTANT, 640, 640, 319.5, 319.5,
+                                          320.0, 3.14159265358979323846),
+                     FXD_OK);
+    assert_int_equal(fxd_view_init_perspective_hfov(&view, 640, 360, 2.0944), FXD_OK);
+    assert_int_equal(fxd_mapgen_mesh_lens(&lens, &view, &o, &buf, &len, NULL), FXD_OK);
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/view.fxdmap", dir);
+    assert_int_equal(fxd_file_write_atomic(path, buf, len), FXD_OK);
+    snprintf(cmd, sizeof cmd, "%s '%s/../examples/slice_ring' '%s' 16 2>&1",
+             runner != NULL ? runner : "", bin, path);
+    fp = popen(cmd, "r");
+    assert_non_null(fp);
+    if (fgets(line, sizeof line, fp) == NULL)
+        line[0] = '\0';
+    rc = pclose(fp);
+    print_message("%s", line);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(line, "the same bytes as the whole frame"));
+    unlink(path);
+    rmdir(dir);
+    free(buf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -719,6 +763,7 @@ int main(void)
         cmocka_unit_test(test_window),
         cmocka_unit_test(test_window_errors),
         cmocka_unit_test(test_ring),
+        cmocka_unit_test(test_example),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

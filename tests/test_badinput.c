@@ -804,8 +804,8 @@ static void test_st_map_section_unknown(void **state)
           FXD_E_MAP_SECTION_UNKNOWN },
         { "critical type 2^32 - 1", FX_WEIGHTS, SECT(1) + FXD_MAP_SOFF_TYPE, 4, 0xFFFFFFFFu, 1,
           FXD_E_MAP_SECTION_UNKNOWN },
-        { "TEXT flagged critical is still known", FX_U16, SECT(tx) + FXD_MAP_SOFF_FLAGS, 2,
-          FXD_MAP_SECT_CRITICAL, 1, FXD_OK },
+        { "TEXT flagged critical", FX_U16, SECT(tx) + FXD_MAP_SOFF_FLAGS, 2,
+          FXD_MAP_SECT_CRITICAL, 1, FXD_E_MAP_SECTION_PARAM },
     };
     (void)state;
     RUN_EDITS(e);

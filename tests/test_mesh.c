@@ -838,7 +838,7 @@ static void test_validation(void **state)
         {"one-span list", l0, 4, 1u | 4u << 16 | FXD_SPAN_LAST, FXD_E_MAP_SPAN_INDEX},
         {"list tail unused", s0 + 12, 4, 3u | 5u << 16, FXD_E_MAP_SPAN_INDEX},
         /* pairing and duplicates */
-        {"chroma mesh not critical: still known", SECT(2) + FXD_MAP_SOFF_FLAGS, 2, 0, FXD_OK},
+        {"chroma mesh not flagged critical", SECT(2) + FXD_MAP_SOFF_FLAGS, 2, 0, FXD_E_MAP_SECTION_PARAM},
         {"chroma mesh an optional unknown", SECT(2) + FXD_MAP_SOFF_TYPE, 4, 1000, FXD_E_MAP_SECTION_UNKNOWN},
         {"spans an unknown type", SECT(1) + FXD_MAP_SOFF_TYPE, 4, 1000, FXD_E_MAP_SECTION_UNKNOWN},
         {"two meshes for plane 0", SECT(2) + FXD_MAP_SOFF_PLANE, 2, 0, FXD_E_MAP_SECTION_DUP},

@@ -200,12 +200,14 @@ typedef struct fxd_map_section {
  * @param buf  the map bytes, aligned to FXD_MAP_ALIGN; read-only is fine
  * @param len  bytes available at buf; may exceed the file size (a flash
  *             partition), never fall short of it
- * Checks, in this order: length, magic, version, header CRC, header fields,
- * declared size, payload CRC, dimensions, section table, each section, and
- * every map entry (bounds, invalid markers, weight sums), every mesh vertex
- * (range), every span (range, order, list offsets) and every tile plan
- * (each tile's valid pixels read inside its rectangle: fxdewarp/tile.h).
- * @return FXD_OK or the distinct FXD_E_* code of the first failure.
+ * Checks, in the order of the numbered steps of docs/mapfile.md
+ * ("Validation"): length, magic, version, header CRC, header fields,
+ * declared size, payload CRC, dimensions, section table, each section
+ * (bounds, flags, plane, parameters, then every map entry: bounds, invalid
+ * markers, weight sums; every mesh vertex: range; every span: range,
+ * order, list offsets), the planes present, and every tile plan (each
+ * tile's valid pixels read inside its rectangle: fxdewarp/tile.h).
+ * @return FXD_OK or the distinct FXD_E_* code of the first failing step.
  */
 int fxd_map_open(fxd_map *map, const void *buf, size_t len);
 

@@ -8,7 +8,11 @@
 # For each target of FW_TARGETS, builds the scalar files of src/core alone
 # (every src/core/*.c except the SIMD kernels *_neon.c, *_sse2.c, *_avx2.c)
 # freestanding and soft-float, into build/firmware/<target>/, and runs
-# scripts/firmware-check.py on the objects. That fails unless every symbol
+# scripts/firmware-check.py on the objects: first on what a camera links
+# (FW_SRC: all of them but the host-only FW_HOST_SRC, the map writer,
+# which alone is held to the size budget), then on all of them with the
+# host-only files (the "<target>-writer" check: the same allow-list, sizes
+# reported, no budget). That fails unless every symbol
 # the objects leave undefined is on the allow-list (memcpy memset memmove:
 # the proof that the core is integer-only, as a float operation would need
 # a helper such as __aeabi_i2f), and prints .text/.data/.bss and the worst
@@ -53,7 +57,10 @@ endif
 
 FW_DIR := build/firmware
 FW_SIMD := %_neon.c %_sse2.c %_avx2.c
-FW_SRC := $(filter-out $(FW_SIMD),$(sort $(wildcard src/core/*.c)))
+# Core files a camera never links: the map writer (maps are made on a
+# host). Freestanding like the rest, checked beside it, outside the budget.
+FW_HOST_SRC := src/core/mapwrite.c
+FW_SRC := $(filter-out $(FW_SIMD) $(FW_HOST_SRC),$(sort $(wildcard src/core/*.c)))
 # The flags the check needs (-fstack-usage, -fcallgraph-info) and the
 # core's warnings; WARN and CORE_WARN come from the Makefile when included.
 FW_CFLAGS = -std=c99 -ffreestanding $(FW_OPT) -Iinclude -Isrc \
@@ -75,6 +82,7 @@ FW_LD_SYMBOLS := _sidata _sdata _edata _sbss _ebss _estack
 # the cross compilers.
 define fw_target
 FW_OBJ_$(1) := $$(FW_SRC:%.c=$$(FW_DIR)/$(1)/%.o)
+FW_HOST_OBJ_$(1) := $$(FW_HOST_SRC:%.c=$$(FW_DIR)/$(1)/%.o)
 $$(FW_DIR)/$(1)/%.o: %.c $$(FW_DIR)/$(1)/config/fw.stamp
 	@mkdir -p $$(dir $$@)
 	@$$(call msg,CC,$$@)
@@ -95,6 +103,14 @@ fw_check = $(FW_PYTHON) scripts/firmware-check.py --target $(1) --tools $(FW_CRO
   $(if $(FW_STACK_MAX_$(1)),--max-stack $(FW_STACK_MAX_$(1))) \
   $(if $(filter 1,$(FW_STACK_STRICT)),--strict-stack) \
   --report $(FW_DIR)/$(1)/report.txt $(FW_OBJ_$(1))
+
+# fw_writer_check,T: the core with its host-only files (the map writer):
+# freestanding on the same allow-list, no size budget (a camera does not
+# link them), its report beside the camera core's.
+fw_writer_check = $(FW_PYTHON) scripts/firmware-check.py --target $(1)-writer --tools $(FW_CROSS_$(1)) \
+  --desc "core + $(FW_HOST_SRC), $(FW_CROSS_$(1))gcc $(strip $(FW_ARCH_$(1))) -ffreestanding $(FW_OPT)" \
+  --allow "$(FW_ALLOW)" $(if $(filter 1,$(FW_STACK_STRICT)),--strict-stack) \
+  --report $(FW_DIR)/$(1)/writer-report.txt $(FW_OBJ_$(1)) $(FW_HOST_OBJ_$(1))
 
 # The example, linked for the Cortex-M4 with no libc but what it pulls in
 # for the allow-list; the link map proves which archive members came.
@@ -117,15 +133,15 @@ $(FW_EXAMPLE_ELF): $(FW_OBJ_cortex-m4) $(FW_EXAMPLE_OBJ) $(FW_EXAMPLE_LD)
 
 # Every target is checked (and printed) even when one fails; the result
 # fails if any did.
-firmware: $(foreach t,$(FW_TARGETS),$(FW_OBJ_$(t))) $(if $(FW_HAS_M4),$(FW_EXAMPLE_ELF))
+firmware: $(foreach t,$(FW_TARGETS),$(FW_OBJ_$(t)) $(FW_HOST_OBJ_$(t))) $(if $(FW_HAS_M4),$(FW_EXAMPLE_ELF))
 	@rc=0; \
-	$(foreach t,$(FW_TARGETS),$(call fw_check,$(t)) || rc=1; echo;) \
+	$(foreach t,$(FW_TARGETS),$(call fw_check,$(t)) || rc=1; echo; $(call fw_writer_check,$(t)) || rc=1; echo;) \
 	$(if $(FW_HAS_M4),$(fw_example_check) || rc=1;) \
 	exit $$rc
 
 define fw_phony
-firmware-$(1): $$(FW_OBJ_$(1)) $(if $(filter cortex-m4,$(1)),$$(FW_EXAMPLE_ELF))
-	@rc=0; $$(call fw_check,$(1)) || rc=1; \
+firmware-$(1): $$(FW_OBJ_$(1)) $$(FW_HOST_OBJ_$(1)) $(if $(filter cortex-m4,$(1)),$$(FW_EXAMPLE_ELF))
+	@rc=0; $$(call fw_check,$(1)) || rc=1; echo; $$(call fw_writer_check,$(1)) || rc=1; \
 	$(if $(filter cortex-m4,$(1)),echo; $$(fw_example_check) || rc=1;) exit $$$$rc
 endef
 $(foreach t,$(FW_TARGETS),$(eval $(call fw_phony,$(t))))

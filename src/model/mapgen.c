@@ -1,22 +1,20 @@
 /*
- * mapgen.c - build a v1 map file in memory from a coordinate function.
+ * mapgen.c - build a dense v1 map file in memory from a coordinate function.
  *
- * Layout written (see mapfile.h): 64-byte header, section table at 64,
- * then the sections in table order: full-resolution map, chroma map (when
- * a siting is given), TEXT (when text is given). Each section starts at a
- * multiple of FXD_MAP_SECTION_ALIGN; the gaps and the tail up to the file
- * size (also a multiple) are zero. Every field is stored byte by byte,
- * little-endian.
+ * The sections, in this order: full-resolution map, chroma map (when a
+ * siting is given), TEXT (when text is given). The model computes each
+ * entry's source position in floating point and quantises it; the core's
+ * map writer (fxdewarp/mapwrite.h) lays the file out, encodes the entries
+ * and stores the CRCs.
  */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "fxdewarp/mapwrite.h"
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
-#include "mapgen_internal.h" /* put_u16/u24/u32, align_up, siting_offset */
-
-#define MAX_SECTIONS 3u
+#include "mapgen_internal.h" /* siting_offset, siting_ky, siting_plane */
 
 /* ---- Quantisation --------------------------------------------------------- */
 
@@ -60,12 +58,6 @@ fxd_mapgen_opts fxd_mapgen_opts_default(void)
 static uint64_t coord_max(uint32_t n, unsigned frac_bits)
 {
     return ((uint64_t)(n - 1) << frac_bits) - 1;
-}
-
-/* Bytes per entry (local: the core's table may not be linked in). */
-static unsigned efmt_size(unsigned efmt)
-{
-    return efmt == FXD_EFMT_COORD_U16 ? 4u : efmt == FXD_EFMT_COORD_U24 ? 6u : 12u;
 }
 
 /* Entry format of one map section: the requested one, or the smallest that
@@ -120,54 +112,20 @@ static int check_opts(const fxd_mapgen_opts *o, size_t *text_len)
 
 /* ---- Sections ------------------------------------------------------------ */
 
-typedef struct section {
-    uint32_t type, plane, flags;
-    uint64_t offset, size;
+/* One map plane to fill: its geometry, and where the writer put it. */
+typedef struct plane_fill {
     uint32_t width, height;     /* output plane (entries) */
     uint32_t src_w, src_h;      /* source plane it reads */
     unsigned efmt, esize;
     double ox, oy;              /* chroma site offset in luma pixels */
     unsigned ky;                /* chroma rows: 2 luma rows a chroma row (4:2:0), 1 (4:2:2) */
-} section;
-
-/* Write one entry at p: (qx, qy) in Q.F, or the invalid marker. */
-static void put_entry(uint8_t *p, unsigned efmt, unsigned frac_bits, int valid,
-                      uint32_t qx, uint32_t qy)
-{
-    uint32_t one = 1u << frac_bits, fx, fy;
-    switch (efmt) {
-    case FXD_EFMT_COORD_U16:
-        put_u16(p, valid ? qx : 0xFFFFu);
-        put_u16(p + 2, valid ? qy : 0xFFFFu);
-        break;
-    case FXD_EFMT_COORD_U24:
-        put_u24(p, valid ? qx : 0xFFFFFFu);
-        put_u24(p + 3, valid ? qy : 0xFFFFFFu);
-        break;
-    default: /* FXD_EFMT_WEIGHTS_U16: weights Q0.2F, sum 2^(2F) */
-        if (!valid) {
-            put_u16(p, 0xFFFFu);
-            put_u16(p + 2, 0xFFFFu);
-            memset(p + 4, 0, 8);
-            break;
-        }
-        fx = qx & (one - 1);
-        fy = qy & (one - 1);
-        put_u16(p, qx >> frac_bits);
-        put_u16(p + 2, qy >> frac_bits);
-        put_u16(p + 4, (one - fx) * (one - fy)); /* w00: (x0,   y0) */
-        put_u16(p + 6, fx * (one - fy));         /* w01: (x0+1, y0) */
-        put_u16(p + 8, (one - fx) * fy);         /* w10: (x0,   y0+1) */
-        put_u16(p + 10, fx * fy);                /* w11: (x0+1, y0+1) */
-        break;
-    }
-}
+} plane_fill;
 
 /* Fill a map section's entries, row-major. Output site (i, j) of the plane
  * is full-resolution position (2i + ox, ky j + oy) for chroma, (i, j) for the
  * full plane; the source position comes back in full-resolution pixels and
  * is mapped onto the section's source plane the same way. */
-static void fill_map(uint8_t *p, const section *s, int chroma, unsigned frac_bits,
+static void fill_map(uint8_t *p, const plane_fill *s, int chroma, unsigned frac_bits,
                      fxd_coord_fn fn, void *ctx)
 {
     uint32_t i, j, qx = 0, qy = 0;
@@ -187,7 +145,7 @@ static void fill_map(uint8_t *p, const section *s, int chroma, unsigned frac_bit
             }
             ok = ok && fxd_quantize_coord(sx, s->src_w, frac_bits, &qx) &&
                  fxd_quantize_coord(sy, s->src_h, frac_bits, &qy);
-            put_entry(p, s->efmt, frac_bits, ok, qx, qy);
+            fxd_map_put_entry(p, s->efmt, frac_bits, ok, qx, qy);
             p += s->esize;
         }
     }
@@ -198,12 +156,11 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
                      uint8_t **out, size_t *out_len)
 {
     fxd_mapgen_opts o = opts ? *opts : fxd_mapgen_opts_default();
-    section sec[MAX_SECTIONS];
-    uint32_t nsect = 0, k;
-    size_t text_len = 0;
-    uint64_t end;
-    void *mem;
-    uint8_t *buf;
+    plane_fill pl[2];
+    fxd_map_writer w;
+    uint32_t np, k;
+    size_t text_len = 0, end = 0;
+    void *mem = NULL;
     int st;
 
     if (!fn || !out || !out_len)
@@ -219,13 +176,11 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
         ((src_w + 1) / 2 < 2 || (siting_ky(o.siting) == 2u && (src_h + 1) / 2 < 2)))
         return FXD_E_ARG; /* chroma source plane below 2 x 2 */
 
-    memset(sec, 0, sizeof sec);
+    memset(pl, 0, sizeof pl);
+    np = o.siting != FXD_SITING_NONE ? 2u : 1u;
     /* Full-resolution map, then chroma. */
-    for (k = 0; k < (o.siting != FXD_SITING_NONE ? 2u : 1u); k++) {
-        section *s = &sec[nsect++];
-        s->type = o.kind == FXD_KIND_WEIGHTS ? FXD_SECT_WEIGHTS : FXD_SECT_COORD;
-        s->plane = k ? siting_plane(o.siting) : FXD_PLANE_FULL;
-        s->flags = FXD_MAP_SECT_CRITICAL;
+    for (k = 0; k < np; k++) {
+        plane_fill *s = &pl[k];
         s->ky = k ? siting_ky(o.siting) : 1u;
         s->width = k ? (out_w + 1) / 2 : out_w;
         s->height = k && s->ky == 2u ? (out_h + 1) / 2 : out_h;
@@ -233,78 +188,36 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
         s->src_h = k && s->ky == 2u ? (src_h + 1) / 2 : src_h;
         if ((st = pick_format(&o, s->src_w, s->src_h, &s->efmt)) != FXD_OK)
             return st;
-        s->esize = efmt_size(s->efmt);
-        s->size = (uint64_t)s->width * s->height * s->esize;
+        s->esize = fxd_map_entry_size(s->efmt);
         if (k)
             siting_offset(o.siting, &s->ox, &s->oy);
     }
-    if (text_len > 0) {
-        section *s = &sec[nsect++];
-        s->type = FXD_SECT_TEXT;
-        s->plane = 0;
-        s->flags = 0;
-        s->size = text_len;
+
+    st = fxd_mapw_init(&w, out_w, out_h, src_w, src_h, o.siting);
+    for (k = 0; st == FXD_OK && k < np; k++)
+        st = fxd_mapw_add_dense(&w, k ? siting_plane(o.siting) : FXD_PLANE_FULL, pl[k].efmt,
+                                o.frac_bits);
+    if (st == FXD_OK && text_len > 0)
+        st = fxd_mapw_add_text(&w, o.text, text_len);
+    if (st == FXD_OK)
+        st = fxd_mapw_size(&w, &end);
+    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, end) != 0) {
+        mem = NULL;
+        st = FXD_E_NOMEM;
     }
-
-    /* Offsets: first section after the table, each at the next multiple of 16. */
-    end = FXD_MAP_HEADER_SIZE + (uint64_t)nsect * FXD_MAP_SECTION_ENTRY_SIZE;
-    for (k = 0; k < nsect; k++) {
-        sec[k].offset = align_up(end);
-        end = sec[k].offset + sec[k].size;
+    if (st == FXD_OK)
+        st = fxd_mapw_write(&w, mem, end);
+    if (st == FXD_OK) {
+        for (k = 0; k < np; k++)
+            fill_map(fxd_mapw_payload(&w, k), &pl[k], k != 0, o.frac_bits, fn, ctx);
+        st = fxd_mapw_finish(&w);
     }
-    end = align_up(end);
-    if (end > UINT32_MAX || end > SIZE_MAX)
-        return FXD_E_OVERFLOW;
-
-    if (posix_memalign(&mem, FXD_MAP_ALIGN, (size_t)end) != 0)
-        return FXD_E_NOMEM;
-    buf = (uint8_t *)mem;
-    memset(buf, 0, (size_t)end);
-
-    /* Header (the CRCs last). */
-    memcpy(buf + FXD_MAP_OFF_MAGIC, FXD_MAP_MAGIC, FXD_MAP_MAGIC_LEN);
-    put_u16(buf + FXD_MAP_OFF_VMAJOR, FXD_MAP_VERSION_MAJOR);
-    put_u16(buf + FXD_MAP_OFF_VMINOR, FXD_MAP_VERSION_MINOR);
-    put_u32(buf + FXD_MAP_OFF_HSIZE, FXD_MAP_HEADER_SIZE);
-    put_u32(buf + FXD_MAP_OFF_FSIZE, (uint32_t)end);
-    put_u32(buf + FXD_MAP_OFF_OUT_W, out_w);
-    put_u32(buf + FXD_MAP_OFF_OUT_H, out_h);
-    put_u32(buf + FXD_MAP_OFF_SRC_W, src_w);
-    put_u32(buf + FXD_MAP_OFF_SRC_H, src_h);
-    put_u32(buf + FXD_MAP_OFF_NSECT, nsect);
-    put_u32(buf + FXD_MAP_OFF_SECT_OFF, FXD_MAP_HEADER_SIZE);
-    buf[FXD_MAP_OFF_SITING] = (uint8_t)o.siting;
-    put_u32(buf + FXD_MAP_OFF_FLAGS, 0);
-    put_u32(buf + FXD_MAP_OFF_RESERVED1, 0);
-
-    /* Section table and sections. */
-    for (k = 0; k < nsect; k++) {
-        const section *s = &sec[k];
-        uint8_t *d = buf + FXD_MAP_HEADER_SIZE + k * FXD_MAP_SECTION_ENTRY_SIZE;
-        int is_map = s->type != FXD_SECT_TEXT;
-        put_u32(d + FXD_MAP_SOFF_TYPE, s->type);
-        put_u16(d + FXD_MAP_SOFF_PLANE, s->plane);
-        put_u16(d + FXD_MAP_SOFF_FLAGS, s->flags);
-        put_u32(d + FXD_MAP_SOFF_OFFSET, (uint32_t)s->offset);
-        put_u32(d + FXD_MAP_SOFF_SIZE, (uint32_t)s->size);
-        if (is_map) {
-            put_u32(d + FXD_MAP_SOFF_WIDTH, s->width);
-            put_u32(d + FXD_MAP_SOFF_HEIGHT, s->height);
-            d[FXD_MAP_SOFF_FRAC] = (uint8_t)o.frac_bits;
-            d[FXD_MAP_SOFF_WBITS] = (uint8_t)(s->type == FXD_SECT_WEIGHTS ? 2 * o.frac_bits : 0);
-            d[FXD_MAP_SOFF_EFMT] = (uint8_t)s->efmt;
-            d[FXD_MAP_SOFF_ESIZE] = (uint8_t)s->esize;
-            fill_map(buf + s->offset, s, s->plane != FXD_PLANE_FULL, o.frac_bits, fn, ctx);
-        } else {
-            memcpy(buf + s->offset, o.text, text_len);
-        }
+    if (st != FXD_OK) {
+        free(mem);
+        return st;
     }
-
-    put_u32(buf + FXD_MAP_OFF_PAYLOAD_CRC,
-            fxd_crc32(0, buf + FXD_MAP_HEADER_SIZE, (size_t)end - FXD_MAP_HEADER_SIZE));
-    put_u32(buf + FXD_MAP_OFF_HEADER_CRC, fxd_crc32(0, buf, FXD_MAP_OFF_HEADER_CRC));
-    *out = buf;
-    *out_len = (size_t)end;
+    *out = mem;
+    *out_len = end;
     return FXD_OK;
 }
 

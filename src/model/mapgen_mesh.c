@@ -5,10 +5,10 @@
  *   fxd_mapgen_mesh    vertices and spans from a coordinate function, the
  *                      grid step chosen per plane from a tolerance
  *
- * Layout written: 64-byte header (version 1.1), section table at 64, then
- * MESH and SPANS of plane 0, MESH and SPANS of plane 1 (with a siting),
- * TEXT (with text); each section at a multiple of FXD_MAP_SECTION_ALIGN,
- * zero padding between them and at the end.
+ * The sections, in this order: MESH and SPANS of plane 0, MESH and SPANS
+ * of the chroma plane (with a siting), TEXT (with text). The core's map
+ * writer (fxdewarp/mapwrite.h) checks and encodes the vertices and spans
+ * and lays the file out.
  *
  * The deviation of a candidate step is measured on the map itself: the
  * candidate is written, opened with fxd_map_open and its positions taken
@@ -18,12 +18,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fxdewarp/mapwrite.h"
 #include "fxdewarp/mesh.h"
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
 #include "mapgen_internal.h"
-
-#define MAX_SECTIONS 5u
 
 static uint32_t half_up(uint32_t n)
 {
@@ -50,145 +49,21 @@ static int text_ok(const char *text, size_t *len)
 
 /* ---- The writer ----------------------------------------------------------- */
 
-typedef struct enc_plane {
-    const fxd_mesh_plane_desc *d;
-    uint32_t w, h, gw, gh;
-    unsigned vsz;             /* bytes per vertex */
-    uint32_t *rows;           /* h row entries */
-    uint32_t *list;           /* span list */
-    uint32_t nlist;
-    uint64_t mesh_size, span_size;
-} enc_plane;
-
-/* Vertices in range and in their format; spans encoded (docs/mapfile.md,
- * "SPANS"): merged where they touch, refused when out of order or range. */
-static int encode_plane(enc_plane *e, const fxd_mesh_plane_desc *d, uint32_t w, uint32_t h,
-                        unsigned F)
-{
-    const int64_t lim = (int64_t)1 << (FXD_MESH_RANGE_BITS + F);
-    uint64_t nv, k, total = 0;
-    uint32_t y, at = 0;
-
-    memset(e, 0, sizeof *e);
-    if (d == NULL || d->vertices == NULL || d->step < FXD_MESH_STEP_MIN ||
-        d->step > FXD_MESH_STEP_MAX ||
-        (d->vertex_format != FXD_EFMT_VERTEX_S16 && d->vertex_format != FXD_EFMT_VERTEX_S24))
-        return FXD_E_ARG;
-    e->d = d;
-    e->w = w;
-    e->h = h;
-    e->gw = grid_dim(w, d->step);
-    e->gh = grid_dim(h, d->step);
-    e->vsz = d->vertex_format == FXD_EFMT_VERTEX_S16 ? 4u : 6u;
-    nv = (uint64_t)e->gw * e->gh;
-    for (k = 0; k < 2u * nv; k++) {
-        int64_t v = d->vertices[k];
-        if (v < -lim || v >= lim ||
-            (d->vertex_format == FXD_EFMT_VERTEX_S16 && (v < -32768 || v > 32767)))
-            return FXD_E_ARG;
-    }
-    e->mesh_size = nv * e->vsz;
-
-    if (d->span_count != NULL)
-        for (y = 0; y < h; y++)
-            total += d->span_count[y];
-    e->rows = malloc((size_t)h * sizeof *e->rows);
-    e->list = malloc((size_t)(total > 0u ? total : 1u) * sizeof *e->list);
-    if (e->rows == NULL || e->list == NULL)
-        return FXD_E_NOMEM;
-    for (y = 0; y < h; y++) {
-        uint32_t n = d->span_count != NULL ? d->span_count[y] : 1u, i, m = 0, first;
-        uint32_t full[2];
-        const uint32_t *sp = full;
-        full[0] = 0;
-        full[1] = w;
-        if (d->span_count != NULL) {
-            if (d->spans == NULL && n > 0u)
-                return FXD_E_ARG;
-            sp = d->spans + 2u * (uint64_t)at;
-            at += n;
-        }
-        first = e->nlist;
-        for (i = 0; i < n; i++) {
-            uint32_t x0 = sp[2u * i], x1 = sp[2u * i + 1u];
-            if (x0 >= x1 || x1 > w)
-                return FXD_E_ARG;
-            if (m > 0u) {
-                uint32_t *last = &e->list[e->nlist - 1u];
-                uint32_t px1 = *last >> 16;
-                if (x0 < px1)
-                    return FXD_E_ARG; /* unsorted or overlapping */
-                if (x0 == px1) {      /* touching: merge */
-                    *last = (*last & 0xFFFFu) | x1 << 16;
-                    continue;
-                }
-            }
-            e->list[e->nlist++] = x0 | x1 << 16;
-            m++;
-        }
-        if (m == 0u) {
-            e->rows[y] = 0;
-        } else if (m == 1u) {
-            e->rows[y] = e->list[first];
-            e->nlist = first;
-        } else {
-            e->rows[y] = FXD_SPAN_MULTI | first;
-            e->list[e->nlist - 1u] |= FXD_SPAN_LAST;
-        }
-    }
-    e->span_size = ((uint64_t)h + e->nlist) * 4u;
-    return FXD_OK;
-}
-
-static void free_enc(enc_plane *e)
-{
-    free(e->rows);
-    free(e->list);
-    e->rows = e->list = NULL;
-}
-
-typedef struct wsect {
-    uint32_t type, plane, flags;
-    uint64_t offset, size;
-    uint32_t width, height;
-    unsigned frac, param, efmt, esize;
-    const enc_plane *e;
-} wsect;
-
-static void put_vertices(uint8_t *p, const enc_plane *e)
-{
-    uint64_t k, n = 2u * (uint64_t)e->gw * e->gh;
-    for (k = 0; k < n; k++) {
-        uint32_t v = (uint32_t)e->d->vertices[k]; /* two's complement */
-        if (e->vsz == 4u) {
-            put_u16(p, v & 0xFFFFu);
-            p += 2;
-        } else {
-            put_u24(p, v & 0xFFFFFFu);
-            p += 3;
-        }
-    }
-}
-
 int fxd_mesh_write(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_h,
                    unsigned frac_bits, fxd_chroma_siting siting,
                    const fxd_mesh_plane_desc *full, const fxd_mesh_plane_desc *chroma,
                    const char *text, uint8_t **out, size_t *out_len)
 {
-    enc_plane enc[2];
-    wsect sec[MAX_SECTIONS];
-    unsigned np = siting != FXD_SITING_NONE ? 2u : 1u, p, nsect = 0, k;
-    size_t text_len = 0;
-    uint64_t end;
-    void *mem;
-    uint8_t *buf;
-    int st = FXD_OK;
+    fxd_map_writer w;
+    unsigned np = siting != FXD_SITING_NONE ? 2u : 1u, p;
+    size_t text_len = 0, end = 0;
+    void *mem = NULL;
+    int st;
 
     if (out == NULL || out_len == NULL)
         return FXD_E_ARG;
     *out = NULL;
     *out_len = 0;
-    memset(enc, 0, sizeof enc);
     if (out_w == 0u || out_h == 0u || out_w > FXD_MAX_DIM || out_h > FXD_MAX_DIM ||
         src_w < 2u || src_h < 2u || src_w > FXD_MAX_DIM || src_h > FXD_MAX_DIM ||
         frac_bits < FXD_FRAC_MIN || frac_bits > FXD_FRAC_MAX ||
@@ -197,112 +72,36 @@ int fxd_mesh_write(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_
     if (np == 2u && (half_up(src_w) < 2u || (siting_ky(siting) == 2u && half_up(src_h) < 2u)))
         return FXD_E_ARG;
 
-    memset(sec, 0, sizeof sec);
+    st = fxd_mapw_init(&w, out_w, out_h, src_w, src_h, siting);
     for (p = 0; p < np && st == FXD_OK; p++) {
-        uint32_t w = p ? half_up(out_w) : out_w;
-        uint32_t h = p && siting_ky(siting) == 2u ? half_up(out_h) : out_h;
-        enc_plane *e = &enc[p];
-        wsect *m = &sec[nsect++], *s = &sec[nsect++];
-        st = encode_plane(e, p ? chroma : full, w, h, frac_bits);
-        if (st != FXD_OK)
-            break;
-        m->type = FXD_SECT_MESH;
-        m->plane = p ? siting_plane(siting) : FXD_PLANE_FULL;
-        m->flags = FXD_MAP_SECT_CRITICAL;
-        m->size = e->mesh_size;
-        m->width = e->gw;
-        m->height = e->gh;
-        m->frac = frac_bits;
-        m->param = e->d->step;
-        m->efmt = e->d->vertex_format;
-        m->esize = e->vsz;
-        m->e = e;
-        s->type = FXD_SECT_SPANS;
-        s->plane = m->plane;
-        s->flags = FXD_MAP_SECT_CRITICAL;
-        s->size = e->span_size;
-        s->width = w;
-        s->height = h;
-        s->efmt = FXD_EFMT_SPAN_U32;
-        s->esize = 4;
-        s->e = e;
+        const fxd_mesh_plane_desc *d = p ? chroma : full;
+        const unsigned plane = p ? siting_plane(siting) : FXD_PLANE_FULL;
+        if (d == NULL)
+            st = FXD_E_ARG;
+        if (st == FXD_OK)
+            st = fxd_mapw_add_mesh(&w, plane, frac_bits, d->step, d->vertex_format,
+                                   d->vertices);
+        if (st == FXD_OK)
+            st = fxd_mapw_add_spans(&w, plane, d->span_count, d->spans);
     }
-    if (st == FXD_OK && text_len > 0u) {
-        wsect *t = &sec[nsect++];
-        t->type = FXD_SECT_TEXT;
-        t->size = text_len;
-    }
-
-    end = FXD_MAP_HEADER_SIZE + (uint64_t)nsect * FXD_MAP_SECTION_ENTRY_SIZE;
-    for (k = 0; st == FXD_OK && k < nsect; k++) {
-        sec[k].offset = align_up(end);
-        end = sec[k].offset + sec[k].size;
-    }
-    end = align_up(end);
-    if (st == FXD_OK && (end > UINT32_MAX || end > SIZE_MAX))
-        st = FXD_E_OVERFLOW;
-    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, (size_t)end) != 0)
+    if (st == FXD_OK && text_len > 0u)
+        st = fxd_mapw_add_text(&w, text, text_len);
+    if (st == FXD_OK)
+        st = fxd_mapw_size(&w, &end);
+    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, end) != 0) {
+        mem = NULL;
         st = FXD_E_NOMEM;
+    }
+    if (st == FXD_OK)
+        st = fxd_mapw_write(&w, mem, end);
+    if (st == FXD_OK)
+        st = fxd_mapw_finish(&w);
     if (st != FXD_OK) {
-        free_enc(&enc[0]);
-        free_enc(&enc[1]);
+        free(mem);
         return st;
     }
-    buf = (uint8_t *)mem;
-    memset(buf, 0, (size_t)end);
-
-    memcpy(buf + FXD_MAP_OFF_MAGIC, FXD_MAP_MAGIC, FXD_MAP_MAGIC_LEN);
-    put_u16(buf + FXD_MAP_OFF_VMAJOR, FXD_MAP_VERSION_MAJOR);
-    put_u16(buf + FXD_MAP_OFF_VMINOR, FXD_MAP_VERSION_MINOR_MESH);
-    put_u32(buf + FXD_MAP_OFF_HSIZE, FXD_MAP_HEADER_SIZE);
-    put_u32(buf + FXD_MAP_OFF_FSIZE, (uint32_t)end);
-    put_u32(buf + FXD_MAP_OFF_OUT_W, out_w);
-    put_u32(buf + FXD_MAP_OFF_OUT_H, out_h);
-    put_u32(buf + FXD_MAP_OFF_SRC_W, src_w);
-    put_u32(buf + FXD_MAP_OFF_SRC_H, src_h);
-    put_u32(buf + FXD_MAP_OFF_NSECT, nsect);
-    put_u32(buf + FXD_MAP_OFF_SECT_OFF, FXD_MAP_HEADER_SIZE);
-    buf[FXD_MAP_OFF_SITING] = (uint8_t)siting;
-
-    for (k = 0; k < nsect; k++) {
-        const wsect *s = &sec[k];
-        uint8_t *d = buf + FXD_MAP_HEADER_SIZE + k * FXD_MAP_SECTION_ENTRY_SIZE;
-        uint8_t *at = buf + s->offset;
-        uint32_t i;
-        put_u32(d + FXD_MAP_SOFF_TYPE, s->type);
-        put_u16(d + FXD_MAP_SOFF_PLANE, s->plane);
-        put_u16(d + FXD_MAP_SOFF_FLAGS, s->flags);
-        put_u32(d + FXD_MAP_SOFF_OFFSET, (uint32_t)s->offset);
-        put_u32(d + FXD_MAP_SOFF_SIZE, (uint32_t)s->size);
-        put_u32(d + FXD_MAP_SOFF_WIDTH, s->width);
-        put_u32(d + FXD_MAP_SOFF_HEIGHT, s->height);
-        d[FXD_MAP_SOFF_FRAC] = (uint8_t)s->frac;
-        d[FXD_MAP_SOFF_STEP] = (uint8_t)s->param;
-        d[FXD_MAP_SOFF_EFMT] = (uint8_t)s->efmt;
-        d[FXD_MAP_SOFF_ESIZE] = (uint8_t)s->esize;
-        switch (s->type) {
-        case FXD_SECT_MESH:
-            put_vertices(at, s->e);
-            break;
-        case FXD_SECT_SPANS:
-            for (i = 0; i < s->e->h; i++, at += 4)
-                put_u32(at, s->e->rows[i]);
-            for (i = 0; i < s->e->nlist; i++, at += 4)
-                put_u32(at, s->e->list[i]);
-            break;
-        default:
-            memcpy(at, text, text_len);
-            break;
-        }
-    }
-    free_enc(&enc[0]);
-    free_enc(&enc[1]);
-
-    put_u32(buf + FXD_MAP_OFF_PAYLOAD_CRC,
-            fxd_crc32(0, buf + FXD_MAP_HEADER_SIZE, (size_t)end - FXD_MAP_HEADER_SIZE));
-    put_u32(buf + FXD_MAP_OFF_HEADER_CRC, fxd_crc32(0, buf, FXD_MAP_OFF_HEADER_CRC));
-    *out = buf;
-    *out_len = (size_t)end;
+    *out = mem;
+    *out_len = end;
     return FXD_OK;
 }
 
@@ -575,24 +374,26 @@ static int deviation(const fxd_map_plane *mp, const mplane *m, double *worst, do
 }
 
 /* Size of the dense coordinate map fxd_mapgen_build writes for the same
- * sizes, F, siting and text (its automatic entry format). */
+ * sizes, F, siting and text (its automatic entry format: u16 where it
+ * holds the source plane, else u24), as the writer lays it out; 0 if it
+ * cannot be written. */
 static uint64_t dense_size(uint32_t ow, uint32_t oh, uint32_t sw, uint32_t sh, unsigned F,
-                           fxd_chroma_siting siting, size_t text_len)
+                           fxd_chroma_siting siting, const char *text, size_t text_len)
 {
+    fxd_map_writer w;
     unsigned np = siting != FXD_SITING_NONE ? 2u : 1u, p;
-    unsigned nsect = np + (text_len > 0u);
-    uint64_t end = FXD_MAP_HEADER_SIZE + (uint64_t)nsect * FXD_MAP_SECTION_ENTRY_SIZE;
-    for (p = 0; p < np; p++) {
-        const int sub = p && siting_ky(siting) == 2u;
-        uint32_t w = p ? half_up(ow) : ow, h = sub ? half_up(oh) : oh;
-        uint32_t pw = p ? half_up(sw) : sw, ph = sub ? half_up(sh) : sh;
-        int u16 = (((uint64_t)(pw - 1u) << F) - 1u) < 0xFFFFu &&
-                  (((uint64_t)(ph - 1u) << F) - 1u) < 0xFFFFu;
-        end = align_up(end) + (uint64_t)w * h * (u16 ? 4u : 6u);
+    size_t size = 0;
+    int st = fxd_mapw_init(&w, ow, oh, sw, sh, siting);
+    for (p = 0; p < np && st == FXD_OK; p++) {
+        const unsigned plane = p ? siting_plane(siting) : FXD_PLANE_FULL;
+        if (fxd_mapw_add_dense(&w, plane, FXD_EFMT_COORD_U16, F) != FXD_OK)
+            st = fxd_mapw_add_dense(&w, plane, FXD_EFMT_COORD_U24, F);
     }
-    if (text_len > 0u)
-        end = align_up(end) + text_len;
-    return align_up(end);
+    if (st == FXD_OK && text_len > 0u)
+        st = fxd_mapw_add_text(&w, text, text_len);
+    if (st == FXD_OK)
+        st = fxd_mapw_size(&w, &size);
+    return st == FXD_OK ? size : 0u;
 }
 
 int fxd_mapgen_mesh(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_h,
@@ -705,7 +506,7 @@ int fxd_mapgen_mesh(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src
         }
         S->bytes = *out_len;
         S->dense_bytes = (size_t)dense_size(out_w, out_h, src_w, src_h, o.frac_bits, o.siting,
-                                            text_len);
+                                            o.text, text_len);
     }
     free_plane(&pl[0]);
     free_plane(&pl[1]);

@@ -61,7 +61,7 @@ enum {
     LA_CENTER = 1u << 8, LA_DIST = 1u << 9
 };
 
-static const char *const proj_names[] = {
+const char *const tool_proj_names[] = {
     "equidistant", "equisolid", "stereographic", "orthographic", "rectilinear", NULL
 };
 
@@ -93,6 +93,11 @@ void tool_lens_args_init(tool_lens_args *la)
     la->proj = FXD_PROJ_EQUIDISTANT;
     la->fov_deg = 180.0;
     la->dist.model = FXD_DIST_NONE;
+}
+
+int tool_lens_group(void *la, int id, const char *v)
+{
+    return tool_lens_flag(la, id, v);
 }
 
 int tool_lens_given(const tool_lens_args *la)
@@ -135,14 +140,15 @@ static int parse_dist(tool_lens_args *la, const char *v)
 
 int tool_lens_flag(tool_lens_args *la, int id, const char *v)
 {
-    static const struct { int id; unsigned bit; const char *name; } model_flags[] = {
+    static const tool_flag_bit model_flags[] = {
         { TOOL_LF_SRC, LA_SRC, "--src" }, { TOOL_LF_PROJ, LA_PROJ, "--proj" },
         { TOOL_LF_FOV, LA_FOV, "--fov" }, { TOOL_LF_RADIUS, LA_RADIUS, "--radius" },
         { TOOL_LF_FOCAL, LA_FOCAL, "--focal" }, { TOOL_LF_FX, LA_FX, "--fx" },
         { TOOL_LF_FY, LA_FY, "--fy" }, { TOOL_LF_SKEW, LA_SKEW, "--skew" },
         { TOOL_LF_CENTER, LA_CENTER, "--center" }, { TOOL_LF_DIST, LA_DIST, "--dist" }
     };
-    unsigned k;
+    const char *name;
+    int rc;
 
     if (id == TOOL_LF_FRAME) { /* not a model flag: preview draws on it with --lens too */
         if (la->frame != NULL)
@@ -156,23 +162,18 @@ int tool_lens_flag(tool_lens_args *la, int id, const char *v)
         la->file = v;
         return 0;
     }
-    for (k = 0; k < sizeof model_flags / sizeof model_flags[0]; k++) {
-        if (model_flags[k].id == id)
-            break;
-    }
-    if (k == sizeof model_flags / sizeof model_flags[0])
-        return -1;
-    if (la->have & model_flags[k].bit)
-        return tool_usage("%s given twice", model_flags[k].name);
-    la->have |= model_flags[k].bit;
+    rc = tool_flag_once(model_flags, sizeof model_flags / sizeof model_flags[0], id, &la->have,
+                        &name);
+    if (rc != 0)
+        return rc;
     if (la->model_flag == NULL)
-        la->model_flag = model_flags[k].name;
+        la->model_flag = name;
 
     switch (id) {
     case TOOL_LF_SRC:
         return tool_parse_size("--src", v, &la->w, &la->h);
     case TOOL_LF_PROJ: {
-        int p = tool_parse_choice("--proj", v, proj_names);
+        int p = tool_parse_choice("--proj", v, tool_proj_names);
         if (p < 0)
             return TOOL_EXIT_USAGE;
         la->proj = p;
@@ -303,7 +304,7 @@ static int fov_out_of_range(const tool_lens_args *la)
     fxd_projection p = (fxd_projection)la->proj;
     double maxfov = 2.0 * fxd_projection_max_theta(p) * DEG;
     return tool_usage("--fov %g: the %s projection takes a field above 0 and %s %g degrees",
-                      la->fov_deg, proj_names[la->proj],
+                      la->fov_deg, tool_proj_names[la->proj],
                       p == FXD_PROJ_STEREOGRAPHIC || p == FXD_PROJ_RECTILINEAR ? "less than"
                                                                                : "at most",
                       p == FXD_PROJ_STEREOGRAPHIC ? 360.0

@@ -64,6 +64,12 @@ void tool_lens_args_init(tool_lens_args *la);
  *  taken, else the exit code (a usage message was printed). */
 int tool_lens_flag(tool_lens_args *la, int id, const char *v);
 
+/** tool_lens_flag as a flag group of a tool_cmd (ctx: the tool_lens_args). */
+int tool_lens_group(void *la, int id, const char *v);
+
+/** The projections' names in fxd_projection order, NULL last (--proj). */
+extern const char *const tool_proj_names[];
+
 /** 1 when any lens flag (--lens included) was given. */
 int tool_lens_given(const tool_lens_args *la);
 

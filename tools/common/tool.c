@@ -183,6 +183,67 @@ int tool_args_next(tool_args *a, const tool_flag *flags, const char **value)
     return f->id;
 }
 
+int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit_code)
+{
+    tool_args a;
+    const char *v;
+    int id, rc;
+    unsigned g;
+
+    tool_set_name(c->prog, c->command);
+    tool_args_init(&a, argc, argv, first);
+    while ((id = tool_args_next(&a, c->flags, &v)) != TOOL_ARG_END) {
+        if (id == TOOL_ARG_BAD) {
+            *exit_code = TOOL_EXIT_USAGE;
+            return 0;
+        }
+        if (id == c->help_id) {
+            c->help(c->help_text);
+            *exit_code = TOOL_EXIT_OK;
+            return 0;
+        }
+        rc = -1;
+        for (g = 0; rc < 0 && g < TOOL_CMD_GROUPS && c->group[g].fn != NULL; g++)
+            rc = c->group[g].fn(c->group[g].ctx, id, v);
+        if (rc < 0 && id == TOOL_ARG_POSITIONAL)
+            rc = tool_usage("unexpected argument '%s'", v);
+        else if (rc < 0)
+            rc = tool_usage("unexpected option");
+        if (rc != 0) {
+            *exit_code = rc;
+            return 0;
+        }
+    }
+    *exit_code = TOOL_EXIT_OK;
+    return 1;
+}
+
+int tool_flag_once(const tool_flag_bit *t, size_t n, int id, unsigned *have, const char **name)
+{
+    size_t k;
+    for (k = 0; k < n && t[k].id != id; k++)
+        ;
+    if (k == n)
+        return -1;
+    if (*have & t[k].bit)
+        return tool_usage("%s given twice", t[k].name);
+    *have |= t[k].bit;
+    if (name != NULL)
+        *name = t[k].name;
+    return 0;
+}
+
+int tool_input_group(void *ctx, int id, const char *value)
+{
+    tool_input_arg *in = ctx;
+    if (id != TOOL_ARG_POSITIONAL)
+        return -1;
+    if (in->path != NULL)
+        return tool_usage("one %s at a time ('%s' and '%s')", in->what, in->path, value);
+    in->path = value;
+    return 0;
+}
+
 /* ---- Values ----------------------------------------------------------------- */
 
 /* Strict unsigned decimal: digits only, no sign, no spaces. */
@@ -409,6 +470,15 @@ int tool_parse_choice(const char *what, const char *s, const char *const *names)
     return -1;
 }
 
+int tool_parse_index(const char *what, const char *s, const char *const *names, int *index)
+{
+    int i = tool_parse_choice(what, s, names);
+    if (i < 0)
+        return TOOL_EXIT_USAGE;
+    *index = i;
+    return 0;
+}
+
 /* ---- Helpers ---------------------------------------------------------------- */
 
 int tool_has_ext(const char *path, const char *ext)
@@ -497,6 +567,20 @@ char *tool_join_command(int argc, char **argv)
     }
     *p = '\0';
     return out;
+}
+
+int tool_write_error(const char *path, int st, int e)
+{
+    if (st == FXD_E_IO)
+        return tool_fail(TOOL_EXIT_OUTPUT, "%s: cannot write: %s", path, strerror(e));
+    return tool_fail(tool_exit_for_output(st), "%s: cannot write: %s (status %d)", path,
+                     fxd_status_str(st), st);
+}
+
+int tool_write_file(const char *path, const void *buf, size_t len)
+{
+    int st = fxd_file_write_atomic(path, buf, len), e = errno;
+    return st == FXD_OK ? TOOL_EXIT_OK : tool_write_error(path, st, e);
 }
 
 int tool_load_map(const char *path, fxd_map *map, uint8_t **buf, size_t *len)

@@ -90,6 +90,64 @@ void tool_args_init(tool_args *a, int argc, char **argv, int first);
  *  `flags` ends with a zero entry. */
 int tool_args_next(tool_args *a, const tool_flag *flags, const char **value);
 
+/* ---- A command's argument loop -------------------------------------------- */
+
+/** One group of a command's flags (its own, the lens flags, the view flags):
+ *  takes flag `id` (> 0) with `value` (NULL for a flag without one), or a
+ *  positional argument (id TOOL_ARG_POSITIONAL). 0 when taken, -1 when it
+ *  is not this group's, else the exit code to return (a message printed). */
+typedef int (*tool_flag_fn)(void *ctx, int id, const char *value);
+
+typedef struct tool_flag_group {
+    tool_flag_fn fn;    /* NULL ends the list */
+    void *ctx;
+} tool_flag_group;
+
+#define TOOL_CMD_GROUPS 4
+
+typedef struct tool_cmd {
+    const char *prog;       /* "fxd-map": the message prefix (tool_set_name) */
+    const char *command;    /* "fxd-map gen": named in "Try '... --help'" */
+    const tool_flag *flags; /* every flag of the command, zero entry last */
+    int help_id;            /* the id of its --help flag */
+    void (*help)(const char *text); /* prints the help text for --help */
+    const char *help_text;
+    tool_flag_group group[TOOL_CMD_GROUPS]; /* asked in order, the first that takes it */
+} tool_cmd;
+
+/**
+ * The argument loop of every command: sets the tool's name, then hands each
+ * flag and positional argument of argv[first..] to c->group in order.
+ * Returns 1 when every argument was taken (the command goes on); else 0
+ * with *exit_code the code to return now: 0 after printing the help, 1
+ * for an unknown flag, a missing value, a positional argument no group
+ * takes ("unexpected argument 'X'") or a flag no group takes, or a
+ * group's own code.
+ */
+int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit_code);
+
+/** A flag that may be given once: its id, its bit in a mask of the flags
+ *  given, its name for messages ("--pan"). */
+typedef struct tool_flag_bit {
+    int id;
+    unsigned bit;
+    const char *name;
+} tool_flag_bit;
+
+/** Marks flag `id` given in *have: -1 when it is not in t[n], 0 (and
+ *  *name, unless NULL, its name), or after a usage message ("--pan given
+ *  twice") 1. */
+int tool_flag_once(const tool_flag_bit *t, size_t n, int id, unsigned *have, const char **name);
+
+/** The one input argument of a command (a map, a frame, a lens file). */
+typedef struct tool_input_arg {
+    const char *what;   /* "map file": for "one map file at a time ('A' and 'B')" */
+    const char *path;   /* the argument, or NULL */
+} tool_input_arg;
+
+/** A flag group (ctx: a tool_input_arg) that takes one positional argument. */
+int tool_input_group(void *ctx, int id, const char *value);
+
 /* ---- Value parsers: return 0 on success, else print a usage message and
  *      return TOOL_EXIT_USAGE. `what` names the flag ("--src"). ---------- */
 
@@ -129,6 +187,9 @@ int tool_parse_fill(const char *what, const char *s, uint8_t v[4], unsigned *cou
  *  listing them and return -1. */
 int tool_parse_choice(const char *what, const char *s, const char *const *names);
 
+/** tool_parse_choice into *index: 0, or 1 after the usage message. */
+int tool_parse_index(const char *what, const char *s, const char *const *names, int *index);
+
 /* ---- Small helpers -------------------------------------------------------- */
 
 /** 1 when `path` ends in `ext` (".png"), case-insensitively. */
@@ -145,6 +206,14 @@ const char *tool_entry_format_name(unsigned efmt);
  *  argv[0] is reduced to its base name; control bytes become '?'.
  *  Returns a malloc'ed string or NULL. */
 char *tool_join_command(int argc, char **argv);
+
+/** Write `len` bytes to `path` atomically (fxd_file_write_atomic; "-":
+ *  stdout). 0, or after printing why 5 (6 for memory or an argument). */
+int tool_write_file(const char *path, const void *buf, size_t len);
+
+/** The message and exit code of a failed write of `path`: status `st`,
+ *  errno `e` (for FXD_E_IO): 5, or 6 for memory or an argument. */
+int tool_write_error(const char *path, int st, int e);
 
 /** Read a whole map file (path) and validate it with fxd_map_open. On
  *  failure prints the reason (with fxd_status_str and the number) and

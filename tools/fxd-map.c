@@ -40,6 +40,7 @@
 #include "common/lensargs.h"
 #include "common/pixconv.h"
 #include "common/tool.h"
+#include "common/viewargs.h"
 
 #define PI 3.14159265358979323846
 #define RAD (PI / 180.0)
@@ -74,52 +75,6 @@ static const char help_main[] =
     "  fxd-map preview -o where.png --lens cam.fxdlens --frame frame.png --out 1280x720 --quad\n"
     "\n";
 
-/* The view flags' paragraph (gen and preview). */
-#define VIEW_HELP \
-    "View (the output; docs/views.md has the conventions):\n" \
-    "  --out WxH            output size in pixels (required; with --quad or --dual,\n" \
-    "                       the whole frame)\n" \
-    "  --view TYPE          perspective (default: pan, tilt and zoom), panorama (a\n" \
-    "                       cylinder about the world vertical) or equirect (longitude\n" \
-    "                       x latitude) (e.g. --view panorama)\n" \
-    "  --mount M            wall (default: the optical axis level), ceiling (looking\n" \
-    "                       down) or floor (looking up) (e.g. --mount ceiling)\n" \
-    "  --pan DEG            turn the view right about the world vertical; on a ceiling\n" \
-    "                       or floor mount that is about the optical axis (default 0;\n" \
-    "                       e.g. --pan 45)\n" \
-    "  --tilt DEG           look up (above 0) or down from the horizon (default 0;\n" \
-    "                       e.g. --tilt -20)\n" \
-    "  --roll DEG           turn the camera clockwise about its axis, so the picture\n" \
-    "                       turns counter-clockwise (default 0; e.g. --roll 5)\n" \
-    "Perspective views:\n" \
-    "  --hfov DEG           horizontal field of view (default 90; below 180)\n" \
-    "  --view-focal F       view focal length in pixels instead of --hfov (zoom;\n" \
-    "                       e.g. --view-focal 800)\n" \
-    "  --fit BALANCE        zoom to the lens instead of --hfov/--view-focal, as\n" \
-    "                       OpenCV's balance: 0 is the widest view without invalid\n" \
-    "                       pixels, 1 the narrowest that shows the whole field (up to\n" \
-    "                       --fit-cap off the axis), between them linear in the focal\n" \
-    "                       length (0..1; e.g. --fit 0)\n" \
-    "  --fit-cap DEG        with --fit: the largest angle off the view's axis that\n" \
-    "                       counts as field (default 80; below 90; e.g. --fit-cap 70)\n" \
-    "  --quad               four views in a 2x2 grid, each half the --out size, panned\n" \
-    "                       --pan + 0, 90, 180 and 270 degrees, with the same tilt,\n" \
-    "                       roll and zoom (--out sides even)\n" \
-    "Panoramas (--view panorama):\n" \
-    "  --azimuth A0,A1      pan angles at the left and right edges (default -180,180\n" \
-    "                       on a ceiling or floor mount, -90,90 on a wall)\n" \
-    "  --elevation LO,HI    elevation at the bottom and top edges, up positive\n" \
-    "                       (default: ceiling -60,fov/2-90; floor 90-fov/2,60;\n" \
-    "                       wall -45,45; e.g. --elevation -50,10)\n" \
-    "  --vmap angle|tan     rows linear in the elevation (angle) or in its tangent\n" \
-    "                       (tan, default: a true cylinder, vertical lines stay\n" \
-    "                       straight) (e.g. --vmap angle)\n" \
-    "  --dual               two panoramas splitting the azimuth range at its middle,\n" \
-    "                       each W x H/2, stacked: the first half on top (H even)\n" \
-    "Equirect views (--view equirect):\n" \
-    "  --lon L0,L1          longitude at the left and right edges (default -90,90)\n" \
-    "  --lat LO,HI          latitude at the bottom and top edges (default -90,90)\n" \
-    "Angles are degrees unless rad follows (e.g. --pan 0.785rad).\n"
 
 static const char help_gen[] =
     "Usage: fxd-map [gen] -o MAP --src WxH --out WxH [options]\n"
@@ -134,7 +89,7 @@ static const char help_gen[] =
     "\n"
     "%s"
     "\n"
-    VIEW_HELP
+    TOOL_VIEW_HELP
 
     "\n"
     "Map:\n"
@@ -380,7 +335,7 @@ static const char help_preview[] =
     "\n"
     "%s"
     "\n"
-    VIEW_HELP
+    TOOL_VIEW_HELP
     "\n"
     "Examples:\n"
     "  fxd-map preview -o where.png --src 960x960 --fov 200 --mount ceiling --quad \\\n"
@@ -512,296 +467,22 @@ static void print_help(const char *text)
     fputs(tool_exit_codes_help, stdout);
 }
 
+
 /* ---- Flags ------------------------------------------------------------------- */
 
 enum {
-    F_OUTPUT = 1, F_HELP, F_OUT, F_HFOV, F_VIEW_FOCAL, F_KIND, F_FRAC, F_CHROMA, F_FORMAT,
-    F_SS, F_GRAY, F_Y4M, F_FRAMES, F_MESH_TOL, F_MESH_STEP, F_EMIT_C, F_NOTE,
-    F_VIEW, F_MOUNT, F_PAN, F_TILT, F_ROLL, F_AZIMUTH, F_ELEVATION, F_VMAP, F_LON, F_LAT,
-    F_FIT, F_FIT_CAP, F_QUAD, F_DUAL, F_PROVENANCE, F_FISHEYE, F_PINHOLE, F_SRC, F_FOV,
-    F_PROJ, F_METHOD, F_THRESHOLD, F_SCALE, F_DIM, F_GRID, F_BORDER_PX, F_GRID_PX,
-    F_GRID_ALPHA, F_MEASURE, F_NO_LEGEND, F_NO_CONTOURS, F_TILE_PLAN
+    F_OUTPUT = 1, F_HELP, F_KIND, F_FRAC, F_CHROMA, F_FORMAT, F_SS, F_GRAY, F_Y4M, F_FRAMES,
+    F_MESH_TOL, F_MESH_STEP, F_EMIT_C, F_NOTE, F_MOUNT, F_PROVENANCE, F_FISHEYE, F_PINHOLE,
+    F_SRC, F_FOV, F_PROJ, F_METHOD, F_THRESHOLD, F_SCALE, F_DIM, F_GRID, F_BORDER_PX,
+    F_GRID_PX, F_GRID_ALPHA, F_MEASURE, F_NO_LEGEND, F_NO_CONTOURS, F_TILE_PLAN
 };
-
-static const char *const mount_names[] = { "wall", "ceiling", "floor", NULL };
-
-/* ---- View flags (gen) ----------------------------------------------------------- */
-
-enum {
-    VA_TYPE = 1u << 0, VA_MOUNT = 1u << 1, VA_PAN = 1u << 2, VA_TILT = 1u << 3,
-    VA_ROLL = 1u << 4, VA_HFOV = 1u << 5, VA_VF = 1u << 6, VA_AZ = 1u << 7, VA_EL = 1u << 8,
-    VA_VMAP = 1u << 9, VA_LON = 1u << 10, VA_LAT = 1u << 11, VA_FIT = 1u << 12,
-    VA_CAP = 1u << 13, VA_QUAD = 1u << 14, VA_DUAL = 1u << 15
-};
-
-typedef struct view_args {
-    unsigned have;               /* VA_* */
-    int type;                    /* fxd_view_type */
-    int mount;                   /* fxd_mount */
-    double pan, tilt, roll;      /* degrees */
-    double hfov, view_f;         /* --hfov (degrees), --view-focal */
-    double az0, az1, el_lo, el_hi; /* degrees */
-    int vmap;                    /* fxd_vmap */
-    double lon0, lon1, lat_lo, lat_hi; /* degrees */
-    double fit, fit_cap;         /* --fit balance, --fit-cap degrees */
-} view_args;
-
-static const char *const view_type_names[] = { "perspective", "panorama", "equirect", NULL };
-static const char *const vmap_names[] = { "angle", "tan", NULL };
-
-static void view_args_init(view_args *va)
-{
-    memset(va, 0, sizeof *va);
-    va->type = FXD_VIEW_PERSPECTIVE;
-    va->mount = FXD_MOUNT_WALL;
-    va->hfov = 90.0;
-    va->vmap = FXD_VMAP_TAN;
-    va->fit_cap = 80.0;
-}
-
-/* Returns -1 if `id` is no view flag, 0 when handled, else an exit code. */
-static int view_flag(view_args *va, int id, const char *v)
-{
-    static const struct { int id; unsigned bit; const char *name; } flags[] = {
-        { F_VIEW, VA_TYPE, "--view" }, { F_MOUNT, VA_MOUNT, "--mount" },
-        { F_PAN, VA_PAN, "--pan" }, { F_TILT, VA_TILT, "--tilt" }, { F_ROLL, VA_ROLL, "--roll" },
-        { F_HFOV, VA_HFOV, "--hfov" }, { F_VIEW_FOCAL, VA_VF, "--view-focal" },
-        { F_AZIMUTH, VA_AZ, "--azimuth" }, { F_ELEVATION, VA_EL, "--elevation" },
-        { F_VMAP, VA_VMAP, "--vmap" }, { F_LON, VA_LON, "--lon" }, { F_LAT, VA_LAT, "--lat" },
-        { F_FIT, VA_FIT, "--fit" }, { F_FIT_CAP, VA_CAP, "--fit-cap" },
-        { F_QUAD, VA_QUAD, "--quad" }, { F_DUAL, VA_DUAL, "--dual" }
-    };
-    unsigned k;
-    int c;
-    for (k = 0; k < sizeof flags / sizeof flags[0]; k++) {
-        if (flags[k].id == id)
-            break;
-    }
-    if (k == sizeof flags / sizeof flags[0])
-        return -1;
-    if (va->have & flags[k].bit)
-        return tool_usage("%s given twice", flags[k].name);
-    va->have |= flags[k].bit;
-    switch (id) {
-    case F_VIEW:
-        if ((c = tool_parse_choice("--view", v, view_type_names)) < 0)
-            return TOOL_EXIT_USAGE;
-        va->type = fxd_view_type_from_name(view_type_names[c]);
-        return 0;
-    case F_MOUNT:
-        if ((c = tool_parse_choice("--mount", v, mount_names)) < 0)
-            return TOOL_EXIT_USAGE;
-        va->mount = fxd_mount_from_name(mount_names[c]);
-        return 0;
-    case F_PAN: return tool_parse_angle("--pan", v, &va->pan);
-    case F_TILT: return tool_parse_angle("--tilt", v, &va->tilt);
-    case F_ROLL: return tool_parse_angle("--roll", v, &va->roll);
-    case F_HFOV: return tool_parse_angle("--hfov", v, &va->hfov);
-    case F_VIEW_FOCAL: return tool_parse_pixels("--view-focal", v, &va->view_f);
-    case F_AZIMUTH: return tool_parse_angle_pair("--azimuth", v, &va->az0, &va->az1);
-    case F_ELEVATION: return tool_parse_angle_pair("--elevation", v, &va->el_lo, &va->el_hi);
-    case F_VMAP:
-        if ((c = tool_parse_choice("--vmap", v, vmap_names)) < 0)
-            return TOOL_EXIT_USAGE;
-        va->vmap = fxd_vmap_from_name(vmap_names[c]);
-        return 0;
-    case F_LON: return tool_parse_angle_pair("--lon", v, &va->lon0, &va->lon1);
-    case F_LAT: return tool_parse_angle_pair("--lat", v, &va->lat_lo, &va->lat_hi);
-    case F_FIT: return tool_parse_number("--fit", v, &va->fit);
-    case F_FIT_CAP: return tool_parse_angle("--fit-cap", v, &va->fit_cap);
-    default: return 0; /* --quad, --dual */
-    }
-}
-
-/* The flags that go with one view type only, and layouts. */
-static int view_check(view_args *va, uint32_t ow, uint32_t oh)
-{
-    unsigned h = va->have;
-    const char *tn;
-    if ((h & VA_QUAD) && (h & VA_DUAL))
-        return tool_usage("give --quad or --dual, not both");
-    if ((h & VA_QUAD) && va->type != FXD_VIEW_PERSPECTIVE)
-        return tool_usage("--quad makes four perspective views; it does not go with --view %s",
-                          view_type_names[va->type]);
-    if (h & VA_DUAL) {
-        if ((h & VA_TYPE) && va->type != FXD_VIEW_PANORAMA)
-            return tool_usage("--dual makes two panoramas; it does not go with --view %s",
-                              view_type_names[va->type]);
-        va->type = FXD_VIEW_PANORAMA;
-    }
-    tn = view_type_names[va->type];
-    if (va->type != FXD_VIEW_PERSPECTIVE && (h & (VA_HFOV | VA_VF | VA_FIT | VA_CAP)))
-        return tool_usage("--%s goes with perspective views, not a %s",
-                          (h & VA_HFOV) ? "hfov" : (h & VA_VF) ? "view-focal"
-                          : (h & VA_FIT) ? "fit" : "fit-cap", tn);
-    if (va->type != FXD_VIEW_PANORAMA && (h & (VA_AZ | VA_EL | VA_VMAP)))
-        return tool_usage("--azimuth, --elevation and --vmap go with --view panorama");
-    if (va->type != FXD_VIEW_EQUIRECT && (h & (VA_LON | VA_LAT)))
-        return tool_usage("--lon and --lat go with --view equirect");
-    if ((h & VA_HFOV) && (h & VA_VF))
-        return tool_usage("give --hfov or --view-focal, not both");
-    if ((h & VA_FIT) && (h & (VA_HFOV | VA_VF)))
-        return tool_usage("--fit chooses the view's focal length: no --hfov or --view-focal "
-                          "with it");
-    if ((h & VA_CAP) && !(h & VA_FIT))
-        return tool_usage("--fit-cap goes with --fit");
-    if ((h & VA_FIT) && !(va->fit >= 0.0 && va->fit <= 1.0))
-        return tool_usage("--fit %g: the balance is 0..1", va->fit);
-    if ((h & VA_CAP) && !(va->fit_cap > 0.0 && va->fit_cap < 90.0))
-        return tool_usage("--fit-cap %g: must be above 0 and below 90 degrees", va->fit_cap);
-    if ((h & VA_VF) && !(va->view_f > 0.0))
-        return tool_usage("--view-focal %g: must be above 0", va->view_f);
-    if (va->type == FXD_VIEW_PERSPECTIVE && !(h & VA_VF) &&
-        !(va->hfov > 0.0 && va->hfov < 180.0))
-        return tool_usage("--hfov %g: a perspective view needs 0 < hfov < 180 degrees", va->hfov);
-    if ((h & VA_QUAD) && (ow % 2u != 0 || oh % 2u != 0))
-        return tool_usage("--quad: --out %ux%u must have even sides (four cells of half "
-                          "the size)", (unsigned)ow, (unsigned)oh);
-    if ((h & VA_DUAL) && oh % 2u != 0)
-        return tool_usage("--dual: --out %ux%u must have an even height (two cells of "
-                          "half the height)", (unsigned)ow, (unsigned)oh);
-    return 0;
-}
-
-static int view_status(int st, const char *what)
-{
-    if (st == FXD_E_MODEL)
-        return tool_usage("%s", what);
-    return tool_fail(TOOL_EXIT_INTERNAL, "view setup failed: %s (status %d)",
-                     fxd_status_str(st), st);
-}
-
-/* One perspective view, panned `pan_deg`. */
-static int view_perspective(const view_args *va, const fxd_lens *lens, uint32_t w, uint32_t h,
-                            double pan_deg, fxd_view *view)
-{
-    int st;
-    if (va->have & VA_VF)
-        st = fxd_view_init_perspective(view, w, h, va->view_f);
-    else
-        st = fxd_view_init_perspective_hfov(view, w, h, va->hfov * RAD);
-    if (st != FXD_OK)
-        return view_status(st, "view parameters out of range");
-    st = fxd_view_orient(view, (fxd_mount)va->mount, pan_deg * RAD, va->tilt * RAD,
-                         va->roll * RAD);
-    if (st != FXD_OK)
-        return view_status(st, "--pan, --tilt, --roll: out of range");
-    if (va->have & VA_FIT) {
-        st = fxd_view_fit(view, lens, va->fit, va->fit_cap * RAD);
-        if (st != FXD_OK) {
-            char m[200];
-            snprintf(m, sizeof m, "--fit %g: no zoom fits: the view's axis (pan %g, tilt %g "
-                     "deg, mount %s) is outside the lens field or the source frame",
-                     va->fit, pan_deg, va->tilt, mount_names[va->mount]);
-            return view_status(st, m);
-        }
-    }
-    return 0;
-}
-
-/* A panorama over azimuth a0..a1 degrees. */
-static int view_panorama(const view_args *va, uint32_t w, uint32_t h, double a0, double a1,
-                         fxd_view *view)
-{
-    int st = fxd_view_init_panorama(view, w, h, a0 * RAD, a1 * RAD, va->el_lo * RAD,
-                                    va->el_hi * RAD, (fxd_vmap)va->vmap);
-    if (st != FXD_OK) {
-        char m[360];
-        snprintf(m, sizeof m, "--view panorama: azimuth %g,%g and elevation %g,%g deg: a "
-                 "panorama needs A0 < A1 <= A0 + 360, LO < HI and |elevation| <= 90 (below 90 "
-                 "with --vmap tan); give --azimuth A0,A1 and --elevation LO,HI",
-                 va->az0, va->az1, va->el_lo, va->el_hi);
-        return view_status(st, m);
-    }
-    st = fxd_view_orient(view, (fxd_mount)va->mount, va->pan * RAD, va->tilt * RAD,
-                         va->roll * RAD);
-    return st == FXD_OK ? 0 : view_status(st, "--pan, --tilt, --roll: out of range");
-}
-
-/* Up to four views (*n of them) and, for --quad and --dual, their layout
- * (*layout_kind "quad"/"dual", else NULL). */
-static int view_build(view_args *va, const fxd_lens *lens, uint32_t ow, uint32_t oh,
-                      fxd_view views[4], unsigned *n, fxd_layout *layout,
-                      const char **layout_kind)
-{
-    unsigned k;
-    int rc, st;
-    *n = 1;
-    *layout_kind = NULL;
-    if (va->type == FXD_VIEW_PANORAMA) {
-        double half = lens->fov / 2.0 / RAD - 90.0; /* the field's edge above the horizon */
-        if (!(va->have & VA_AZ)) {
-            va->az0 = va->mount == FXD_MOUNT_WALL ? -90.0 : -180.0;
-            va->az1 = -va->az0;
-        }
-        if (!(va->have & VA_EL)) {
-            va->el_lo = va->mount == FXD_MOUNT_CEILING ? -60.0
-                        : va->mount == FXD_MOUNT_FLOOR ? -half : -45.0;
-            va->el_hi = va->mount == FXD_MOUNT_CEILING ? half
-                        : va->mount == FXD_MOUNT_FLOOR ? 60.0 : 45.0;
-        }
-        if (va->have & VA_DUAL) {
-            double mid = (va->az0 + va->az1) / 2.0;
-            *n = 2;
-            *layout_kind = "dual";
-            if ((rc = view_panorama(va, ow, oh / 2u, va->az0, mid, &views[0])) != 0 ||
-                (rc = view_panorama(va, ow, oh / 2u, mid, va->az1, &views[1])) != 0)
-                return rc;
-            st = fxd_layout_grid(layout, 1, 2, views, 2);
-            return st == FXD_OK ? 0 : view_status(st, "--dual: the layout does not fit");
-        }
-        return view_panorama(va, ow, oh, va->az0, va->az1, &views[0]);
-    }
-    if (va->type == FXD_VIEW_EQUIRECT) {
-        if (!(va->have & VA_LON)) {
-            va->lon0 = -90.0;
-            va->lon1 = 90.0;
-        }
-        if (!(va->have & VA_LAT)) {
-            va->lat_lo = -90.0;
-            va->lat_hi = 90.0;
-        }
-        st = fxd_view_init_equirect(&views[0], ow, oh, va->lon0 * RAD, va->lon1 * RAD,
-                                    va->lat_lo * RAD, va->lat_hi * RAD);
-        if (st != FXD_OK) {
-            char m[300];
-            snprintf(m, sizeof m, "--view equirect: longitude %g,%g and latitude %g,%g deg: "
-                     "it needs L0 < L1 <= L0 + 360, LO < HI and |latitude| <= 90",
-                     va->lon0, va->lon1, va->lat_lo, va->lat_hi);
-            return view_status(st, m);
-        }
-        st = fxd_view_orient(&views[0], (fxd_mount)va->mount, va->pan * RAD, va->tilt * RAD,
-                             va->roll * RAD);
-        return st == FXD_OK ? 0 : view_status(st, "--pan, --tilt, --roll: out of range");
-    }
-    if (va->have & VA_QUAD) {
-        *n = 4;
-        *layout_kind = "quad";
-        for (k = 0; k < 4; k++) {
-            if ((rc = view_perspective(va, lens, ow / 2u, oh / 2u, va->pan + 90.0 * k,
-                                       &views[k])) != 0)
-                return rc;
-        }
-        st = fxd_layout_grid(layout, 2, 2, views, 4);
-        return st == FXD_OK ? 0 : view_status(st, "--quad: the layout does not fit");
-    }
-    return view_perspective(va, lens, ow, oh, va->pan, &views[0]);
-}
 
 /* ---- gen ---------------------------------------------------------------------- */
 
-/* The view flags of gen and preview (view_flag). */
-#define VIEW_FLAGS                                                                           \
-    { "out", 0, 1, F_OUT }, { "hfov", 0, 1, F_HFOV }, { "view-focal", 0, 1, F_VIEW_FOCAL },  \
-    { "view", 0, 1, F_VIEW }, { "mount", 0, 1, F_MOUNT }, { "pan", 0, 1, F_PAN },            \
-    { "tilt", 0, 1, F_TILT }, { "roll", 0, 1, F_ROLL }, { "azimuth", 0, 1, F_AZIMUTH },      \
-    { "elevation", 0, 1, F_ELEVATION }, { "vmap", 0, 1, F_VMAP }, { "lon", 0, 1, F_LON },    \
-    { "lat", 0, 1, F_LAT }, { "fit", 0, 1, F_FIT }, { "fit-cap", 0, 1, F_FIT_CAP },          \
-    { "quad", 0, 0, F_QUAD }, { "dual", 0, 0, F_DUAL }
 
 static const tool_flag gen_flags[] = {
     { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP },
-    TOOL_LENS_FLAGS, VIEW_FLAGS,
+    TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
     { "kind", 0, 1, F_KIND }, { "frac", 0, 1, F_FRAC }, { "chroma", 0, 1, F_CHROMA },
     { "format", 0, 1, F_FORMAT }, { "mesh-tolerance", 0, 1, F_MESH_TOL },
     { "mesh-step", 0, 1, F_MESH_STEP }, { "emit-c", 0, 1, F_EMIT_C },
@@ -1001,10 +682,10 @@ static int cmd_gen(int argc, char **argv, int first)
 {
     tool_args a;
     tool_lens_args la;
-    view_args va;
+    tool_view_args va;
     const char *v, *out_path = NULL, *emit_name = NULL, *layout_kind = NULL;
-    uint32_t ow = 0, oh = 0, tile_w = 0, tile_h = 0;
-    int have_out = 0, have_frac = 0, have_tol = 0, have_step = 0;
+    uint32_t tile_w = 0, tile_h = 0;
+    int have_frac = 0, have_tol = 0, have_step = 0;
     double mesh_tol = 0.1;
     int kind = FXD_KIND_COORD, siting = 0, format = FMT_AUTO;
     unsigned long frac = 8, mesh_step = 0;
@@ -1026,7 +707,7 @@ static int cmd_gen(int argc, char **argv, int first)
 
     tool_set_name("fxd-map", "fxd-map gen");
     tool_lens_args_init(&la);
-    view_args_init(&va);
+    tool_view_args_init(&va);
     tool_args_init(&a, argc, argv, first);
     while ((id = tool_args_next(&a, gen_flags, &v)) != TOOL_ARG_END) {
         rc = 0;
@@ -1035,7 +716,6 @@ static int cmd_gen(int argc, char **argv, int first)
         case TOOL_ARG_POSITIONAL: return tool_usage("unexpected argument '%s'", v);
         case F_HELP: print_help(help_gen); return TOOL_EXIT_OK;
         case F_OUTPUT: out_path = v; break;
-        case F_OUT: have_out = 1; rc = tool_parse_size("--out", v, &ow, &oh); break;
         case F_KIND:
             if ((kind = tool_parse_choice("--kind", v, kind_names)) < 0)
                 return TOOL_EXIT_USAGE;
@@ -1061,7 +741,7 @@ static int cmd_gen(int argc, char **argv, int first)
         case F_EMIT_C: emit_name = v; break;
         case F_TILE_PLAN: rc = tool_parse_size("--tile-plan", v, &tile_w, &tile_h); break;
         default:
-            if ((rc = view_flag(&va, id, v)) < 0)
+            if ((rc = tool_view_flag(&va, id, v)) < 0)
                 rc = tool_lens_flag(&la, id, v);
             if (rc < 0)
                 rc = tool_usage("unexpected option");
@@ -1073,7 +753,7 @@ static int cmd_gen(int argc, char **argv, int first)
 
     if (out_path == NULL)
         return tool_usage("-o MAP is required");
-    if (!have_out)
+    if (!va.have_out)
         return tool_usage("--out WxH is required (the output view size)");
     if (kind == FXD_KIND_WEIGHTS && !have_frac)
         frac = 7;
@@ -1099,11 +779,11 @@ static int cmd_gen(int argc, char **argv, int first)
         return tool_usage("give --mesh-tolerance or --mesh-step, not both");
     if (have_tol && !(mesh_tol > 0.0 && mesh_tol < 1e6))
         return tool_usage("--mesh-tolerance %g: must be above 0 pixels", mesh_tol);
-    if ((rc = view_check(&va, ow, oh)) != 0)
+    if ((rc = tool_view_check(&va)) != 0)
         return rc;
     if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)
         return rc;
-    if ((rc = view_build(&va, &lens, ow, oh, views, &nviews, &layout, &layout_kind)) != 0)
+    if ((rc = tool_view_build(&va, &lens, views, &nviews, &layout, &layout_kind)) != 0)
         return rc;
 
     /* Provenance */
@@ -1683,7 +1363,7 @@ static int cmd_render(int argc, char **argv, int first)
                 return TOOL_EXIT_USAGE;
             break;
         case F_MOUNT:
-            if ((mount = tool_parse_choice("--mount", v, mount_names)) < 0)
+            if ((mount = tool_parse_choice("--mount", v, tool_mount_names)) < 0)
                 return TOOL_EXIT_USAGE;
             break;
         default:
@@ -1708,7 +1388,7 @@ static int cmd_render(int argc, char **argv, int first)
     if (st != FXD_OK)
         return tool_fail(TOOL_EXIT_INTERNAL, "cannot allocate a %ux%u image: %s",
                          (unsigned)lens.width, (unsigned)lens.height, fxd_status_str(st));
-    st = fxd_scene_render_rgb_mount(&lens, (fxd_mount)fxd_mount_from_name(mount_names[mount]),
+    st = fxd_scene_render_rgb_mount(&lens, (fxd_mount)fxd_mount_from_name(tool_mount_names[mount]),
                                     (unsigned)ss, rgb.data, rgb.stride);
     if (st != FXD_OK) {
         fxd_host_image_free(&rgb);
@@ -2132,7 +1812,7 @@ static int cmd_detect(int argc, char **argv, int first)
 
 static const tool_flag preview_flags[] = {
     { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP }, { "scale", 0, 1, F_SCALE },
-    TOOL_LENS_FLAGS, VIEW_FLAGS,
+    TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
     { "dim", 0, 1, F_DIM }, { "grid", 0, 1, F_GRID }, { "border-px", 0, 1, F_BORDER_PX },
     { "grid-px", 0, 1, F_GRID_PX }, { "grid-alpha", 0, 1, F_GRID_ALPHA },
     { "measure", 0, 1, F_MEASURE }, { "no-legend", 0, 0, F_NO_LEGEND },
@@ -2197,13 +1877,12 @@ static int cmd_preview(int argc, char **argv, int first)
 {
     tool_args a;
     tool_lens_args la;
-    view_args va;
+    tool_view_args va;
     const char *v, *out_path = NULL, *scale_path = NULL, *layout_kind = NULL;
-    uint32_t ow = 0, oh = 0;
     unsigned nviews = 0;
     unsigned long grid, border, gridpx, ss = 1;
     double dim = 0.6;
-    int have_out = 0, measure = 0, id, rc, st;
+    int measure = 0, id, rc, st;
     fxd_footprint_opts fo = fxd_footprint_opts_default();
     fxd_scale_opts so = fxd_scale_opts_default();
     fxd_scale_stats stats;
@@ -2219,7 +1898,7 @@ static int cmd_preview(int argc, char **argv, int first)
     tool_set_name("fxd-map", "fxd-map preview");
     tool_lens_args_init(&la);
     la.frame_ok = 1;
-    view_args_init(&va);
+    tool_view_args_init(&va);
     tool_args_init(&a, argc, argv, first);
     while ((id = tool_args_next(&a, preview_flags, &v)) != TOOL_ARG_END) {
         rc = 0;
@@ -2229,7 +1908,6 @@ static int cmd_preview(int argc, char **argv, int first)
         case F_HELP: print_help(help_preview); return TOOL_EXIT_OK;
         case F_OUTPUT: out_path = v; break;
         case F_SCALE: scale_path = v; break;
-        case F_OUT: have_out = 1; rc = tool_parse_size("--out", v, &ow, &oh); break;
         case F_DIM:
             rc = tool_parse_number("--dim", v, &dim);
             if (rc == 0 && !(dim >= 0.0 && dim <= 1.0))
@@ -2260,7 +1938,7 @@ static int cmd_preview(int argc, char **argv, int first)
         case F_NO_CONTOURS: so.contours = 0; break;
         case F_SS: rc = tool_parse_uint("--ss", v, 1, 16, &ss); break;
         default:
-            if ((rc = view_flag(&va, id, v)) < 0)
+            if ((rc = tool_view_flag(&va, id, v)) < 0)
                 rc = tool_lens_flag(&la, id, v);
             if (rc < 0)
                 rc = tool_usage("unexpected option");
@@ -2277,14 +1955,14 @@ static int cmd_preview(int argc, char **argv, int first)
     if ((out_path != NULL && tool_has_ext(out_path, ".png") && !fxd_png_available()) ||
         (scale_path != NULL && tool_has_ext(scale_path, ".png") && !fxd_png_available()))
         return tool_usage("this build has no PNG support; write .ppm");
-    if (!have_out)
+    if (!va.have_out)
         return tool_usage("--out WxH is required (the output view size)");
     so.measure = measure == 1 ? FXD_SCALE_MAX : measure == 2 ? FXD_SCALE_MIN : FXD_SCALE_AREA;
-    if ((rc = view_check(&va, ow, oh)) != 0)
+    if ((rc = tool_view_check(&va)) != 0)
         return rc;
     if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)
         return rc;
-    if ((rc = view_build(&va, &lens, ow, oh, views, &nviews, &layout, &layout_kind)) != 0)
+    if ((rc = tool_view_build(&va, &lens, views, &nviews, &layout, &layout_kind)) != 0)
         return rc;
 
     if (out_path != NULL) {
@@ -2306,7 +1984,7 @@ static int cmd_preview(int argc, char **argv, int first)
         if (rc != 0)
             return rc;
         fprintf(stderr, "fxd-map: wrote %s: the footprint of the %ux%u %s%s on the %ux%u %s\n",
-                strcmp(out_path, "-") == 0 ? "stdout" : out_path, (unsigned)ow, (unsigned)oh,
+                strcmp(out_path, "-") == 0 ? "stdout" : out_path, (unsigned)va.ow, (unsigned)va.oh,
                 layout_kind != NULL ? layout_kind : fxd_view_type_name(views[0].type),
                 layout_kind != NULL ? " layout" : " view", (unsigned)lens.width,
                 (unsigned)lens.height, la.frame != NULL ? la.frame : "test scene");
@@ -2318,11 +1996,11 @@ static int cmd_preview(int argc, char **argv, int first)
         lv.view = &views[0];
         ll.lens = &lens;
         ll.layout = &layout;
-        st = fxd_host_image_alloc(&img, FXD_PIX_RGB24, ow, oh);
+        st = fxd_host_image_alloc(&img, FXD_PIX_RGB24, va.ow, va.oh);
         if (st != FXD_OK)
             return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
         iv = fxd_host_image_view(&img);
-        st = fxd_preview_scale(ow, oh, fn, ctx, &so, &iv, &stats);
+        st = fxd_preview_scale(va.ow, va.oh, fn, ctx, &so, &iv, &stats);
         rc = st == FXD_OK ? save_image(scale_path, &img)
                           : tool_fail(TOOL_EXIT_INTERNAL, "the scale map failed: %s (status %d)",
                                       fxd_status_str(st), st);

@@ -169,6 +169,9 @@ TOOLS := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
 TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/%.o)
 TOOL_COMMON := $(sort $(wildcard tools/common/*.c))
 TOOL_COMMON_OBJ := $(TOOL_COMMON:%.c=$(BUILD)/%.o)
+# A tool built from several files: fxd-map's subcommands, one file each.
+MAP_SRC := $(sort $(wildcard tools/map/*.c))
+MAP_OBJ := $(MAP_SRC:%.c=$(BUILD)/%.o)
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 ifneq ($(V4L2),1)
 TEST_SRC := $(filter-out tests/test_cam.c,$(TEST_SRC))
@@ -254,7 +257,7 @@ $(BUILD)/%.o: %.c
 	@$(call msg,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(LIB_OBJ) $(TOOL_OBJ) $(TOOL_COMMON_OBJ) $(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cc.stamp
+$(LIB_OBJ) $(TOOL_OBJ) $(TOOL_COMMON_OBJ) $(MAP_OBJ) $(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cc.stamp
 $(BUILD)/src/core/remap_avx2.o: private FILE_CFLAGS = $(AVX2_CFLAGS)
 $(BUILD)/src/core/remap_avx2.o: $(CFG)/arch.stamp
 $(BUILD)/src/io/png.o: private FILE_CFLAGS = $(PNG_CFLAGS)
@@ -298,6 +301,8 @@ $(TEST_BINS): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_COMMON_OBJ) $(STATIC_L
 	@mkdir -p $(dir $@)
 	@$(call msg,LD,$@)
 	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) $(CMOCKA_LIBS) $(LIBS) -lpthread
+
+$(BUILD)/bin/fxd-map: $(MAP_OBJ)
 
 $(BUILD)/bin/fxd-cam: private EXTRA_LIBS = $(V4L2_LIBS)
 $(BUILD)/bin/fxd-cam: $(CFG)/v4l2.stamp

@@ -1,0 +1,163 @@
+/*
+ * info.c - fxd-map info: validate a map file with the library's reader
+ * (fxd_map_open) and print its header, sections, tile plans and
+ * provenance text.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "fxdewarp/mapfile.h"
+#include "fxdewarp/mesh.h"
+#include "fxdewarp/status.h"
+
+#include "../common/tool.h"
+#include "map.h"
+
+static const char help_info[] =
+    "Usage: fxd-map info MAP\n"
+    "\n"
+    "Validate a map file with the library's reader and print its version,\n"
+    "sizes, chroma siting, every section (type, plane, flags, offset, size,\n"
+    "width x height, fraction bits F, weight bits n, entry format; for a mesh\n"
+    "the grid step s and the vertex grid; for spans the rows, the span list\n"
+    "and the valid pixels), each tile plan (tile size, grid, the largest source\n"
+    "tile and how much of the source the tiles read per frame) and the\n"
+    "provenance text. An invalid map is reported\n"
+    "with the library status text and number, and exit code 2.\n"
+    "\n"
+    "  -h, --help           this help\n"
+    "\n"
+    "Example:\n"
+    "  fxd-map info view.fxdmap\n"
+    "\n";
+
+enum { F_HELP = 1 };
+
+static const tool_flag info_flags[] = {
+    { "help", 'h', 0, F_HELP },
+    { NULL, 0, 0, 0 }
+};
+
+static const char *section_type_name(uint32_t t)
+{
+    switch (t) {
+    case FXD_SECT_TEXT: return "text";
+    case FXD_SECT_COORD: return "coord";
+    case FXD_SECT_WEIGHTS: return "weights";
+    case FXD_SECT_MESH: return "mesh";
+    case FXD_SECT_SPANS: return "spans";
+    case FXD_SECT_TILES: return "tiles";
+    default: return "unknown";
+    }
+}
+
+static const char *siting_long_name(unsigned s)
+{
+    switch (s) {
+    case FXD_SITING_NONE: return "none (no chroma plane)";
+    case FXD_SITING_CENTER: return "jpeg (C420jpeg, centred)";
+    case FXD_SITING_LEFT: return "mpeg2 (C420mpeg2, left)";
+    case FXD_SITING_TOPLEFT: return "paldv (C420paldv, top-left)";
+    case FXD_SITING_422: return "422 (4:2:2: YUYV, UYVY, C422; co-sited with even columns, every row)";
+    default: return "unknown";
+    }
+}
+
+int map_info(int argc, char **argv, int first)
+{
+    tool_input_arg in = { "map file", NULL };
+    tool_cmd cmd = { "fxd-map", "fxd-map info", info_flags, F_HELP, map_print_help, help_info,
+                     { { tool_input_group, &in } } };
+    fxd_map map;
+    uint8_t *buf;
+    size_t len;
+    uint32_t i;
+    int rc;
+
+    if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
+        return rc;
+    if (in.path == NULL)
+        return tool_usage("which map? (fxd-map info MAP)");
+    rc = tool_load_map(in.path, &map, &buf, &len);
+    if (rc != TOOL_EXIT_OK)
+        return rc;
+
+    printf("file: %s (%lu bytes, %lu declared)\n", in.path, (unsigned long)len,
+           (unsigned long)map.size);
+    printf("format version: %u.%u\n", (unsigned)map.version_major, (unsigned)map.version_minor);
+    printf("output: %ux%u\n", (unsigned)map.out_width, (unsigned)map.out_height);
+    printf("source: %ux%u\n", (unsigned)map.src_width, (unsigned)map.src_height);
+    printf("chroma siting: %s\n", siting_long_name(map.chroma_siting));
+    printf("sections: %u (table at offset %u)\n", (unsigned)map.section_count,
+           (unsigned)map.section_table);
+    for (i = 0; i < map.section_count; i++) {
+        fxd_map_section s;
+        if (fxd_map_section_get(&map, i, &s) != FXD_OK)
+            continue;
+        printf("  [%u] type %s (%u), plane %s (%u), flags 0x%04x%s\n",
+               (unsigned)i, section_type_name(s.type), (unsigned)s.type,
+               s.plane == FXD_PLANE_FULL ? "full" : s.plane == FXD_PLANE_CHROMA ? "chroma"
+               : s.plane == FXD_PLANE_CHROMA422 ? "chroma 4:2:2" : "?",
+               (unsigned)s.plane, (unsigned)s.flags,
+               (s.flags & FXD_MAP_SECT_CRITICAL) ? " (critical)" : "");
+        printf("      offset %u, size %u bytes\n", (unsigned)s.offset, (unsigned)s.size);
+        if (s.type == FXD_SECT_COORD || s.type == FXD_SECT_WEIGHTS)
+            printf("      %ux%u entries, F=%u, n=%u, entry format %s (%u), %u bytes per entry\n",
+                   (unsigned)s.width, (unsigned)s.height, (unsigned)s.frac_bits,
+                   (unsigned)s.weight_bits, tool_entry_format_name(s.entry_format),
+                   (unsigned)s.entry_format, (unsigned)s.entry_size);
+        if (s.type == FXD_SECT_MESH)
+            printf("      %ux%u vertices, s=%u (a vertex every %u pixels), F=%u, vertex format "
+                   "%s (%u), %u bytes per vertex\n",
+                   (unsigned)s.width, (unsigned)s.height, (unsigned)s.weight_bits,
+                   1u << (s.weight_bits & 31u), (unsigned)s.frac_bits,
+                   tool_entry_format_name(s.entry_format), (unsigned)s.entry_format,
+                   (unsigned)s.entry_size);
+        if (s.type == FXD_SECT_SPANS && s.plane <= FXD_PLANE_CHROMA422) {
+            const fxd_map_plane *mp = s.plane != FXD_PLANE_FULL ? &map.chroma : &map.full;
+            uint64_t npix = 0, nspans = 0;
+            uint32_t y, xs[2], cnt, rows_multi = 0, rows_empty = 0;
+            for (y = 0; y < mp->height; y++) {
+                uint32_t k, *all;
+                if (fxd_mesh_row_spans(mp, y, NULL, 0, &cnt) != FXD_OK)
+                    break;
+                nspans += cnt;
+                rows_multi += cnt > 1u;
+                rows_empty += cnt == 0u;
+                all = cnt > 1u ? malloc((size_t)cnt * 2u * sizeof *all) : xs;
+                if (all == NULL || fxd_mesh_row_spans(mp, y, all, cnt, &cnt) != FXD_OK) {
+                    if (all != xs)
+                        free(all);
+                    break;
+                }
+                for (k = 0; k < cnt; k++)
+                    npix += all[2u * k + 1u] - all[2u * k];
+                if (all != xs)
+                    free(all);
+            }
+            printf("      %ux%u pixels, %lu spans (%u rows with several, %u without any), "
+                   "%u in the span list; %.1f%% of the pixels valid\n",
+                   (unsigned)s.width, (unsigned)s.height, (unsigned long)nspans,
+                   (unsigned)rows_multi, (unsigned)rows_empty, (unsigned)mp->span_list_len,
+                   100.0 * (double)npix / ((double)s.width * s.height));
+        }
+    }
+    map_print_plans(stdout, "", &map);
+    if (map.text != NULL && map.text_len > 0) {
+        size_t start = 0, k;
+        printf("provenance:\n");
+        for (k = 0; k <= map.text_len; k++) {
+            if (k == map.text_len || map.text[k] == '\n') {
+                if (k > start || k < map.text_len)
+                    printf("  %.*s\n", (int)(k - start), map.text + start);
+                start = k + 1;
+            }
+        }
+    } else {
+        printf("provenance: none\n");
+    }
+    free(buf);
+    if (fflush(stdout) != 0 || ferror(stdout))
+        return tool_fail(TOOL_EXIT_OUTPUT, "cannot write to stdout");
+    return TOOL_EXIT_OK;
+}

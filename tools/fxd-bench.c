@@ -21,7 +21,6 @@
 #include <fcntl.h>
 #include <math.h>
 #include <spawn.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,6 +36,8 @@
 #include "fxdewarp/status.h"
 
 #include "common/bands.h"
+#include "common/json.h"
+#include "common/stats.h"
 #include "common/tool.h"
 
 #ifndef FXD_HAVE_OPENCV
@@ -200,12 +201,6 @@ static double cpu_s(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* 1 when `name` is in the comma-separated `list` (NULL or "all": everything). */
 static int in_list(const char *list, const char *name)
 {
@@ -247,43 +242,6 @@ static void fill_noise(uint8_t *p, size_t n, uint32_t seed)
     }
 }
 
-/* ---- Statistics ------------------------------------------------------------ */
-
-typedef struct stats {
-    double median, p99, min, max, p25, p75, mean, sd; /* seconds */
-} stats;
-
-/* Nearest-rank percentile q (0..1) of sorted v[n]. */
-static double pct(const double *v, size_t n, double q)
-{
-    size_t r = (size_t)ceil(q * (double)n);
-    if (r < 1)
-        r = 1;
-    if (r > n)
-        r = n;
-    return v[r - 1];
-}
-
-static void compute_stats(const double *t, size_t n, double *scratch, stats *s)
-{
-    size_t i;
-    double sum = 0, ss = 0;
-    memcpy(scratch, t, n * sizeof *t);
-    qsort(scratch, n, sizeof *scratch, cmp_double);
-    s->median = pct(scratch, n, 0.5);
-    s->p99 = pct(scratch, n, 0.99);
-    s->p25 = pct(scratch, n, 0.25);
-    s->p75 = pct(scratch, n, 0.75);
-    s->min = scratch[0];
-    s->max = scratch[n - 1];
-    for (i = 0; i < n; i++)
-        sum += t[i];
-    s->mean = sum / (double)n;
-    for (i = 0; i < n; i++)
-        ss += (t[i] - s->mean) * (t[i] - s->mean);
-    s->sd = n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
-}
-
 /* ---- Results -------------------------------------------------------------- */
 
 typedef struct row {
@@ -295,7 +253,7 @@ typedef struct row {
     int is_cv;
     unsigned threads;
     int frames;
-    stats st;
+    stats_summary st;
     double mpix, ns_px, cpu_wall;
     size_t map_bytes;
     double bytes_px;
@@ -605,7 +563,7 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
         w->is_cv = v[k].type != V_FXD;
         w->threads = v[k].threads;
         w->frames = frames;
-        compute_stats(v[k].t, (size_t)frames, scratch, &w->st);
+        stats_summarize(v[k].t, (size_t)frames, scratch, &w->st);
         w->mpix = (double)npx / w->st.median / 1e6;
         w->ns_px = w->st.median * 1e9 / (double)npx;
         w->cpu_wall = v[k].wall > 0 ? v[k].cpu / v[k].wall : 0;
@@ -642,8 +600,8 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
                 w->vs_cv = w->st.median / u->st.median;
                 for (q = 0; q < frames; q++)
                     scratch[q] = v[k].t[q] / v[j].t[q];
-                qsort(scratch, (size_t)frames, sizeof *scratch, cmp_double);
-                w->vs_cv_paired = pct(scratch, (size_t)frames, 0.5);
+                stats_sort(scratch, (size_t)frames);
+                w->vs_cv_paired = stats_percentile(scratch, (size_t)frames, 0.5);
             }
             if (v[j].type == V_FXD && v[j].kernel == v[k].kernel && v[j].threads == 1 &&
                 v[k].threads != 1)
@@ -884,70 +842,17 @@ static void print_row(const row *r)
     printf("\n");
 }
 
-/* JSON text grown with printf-style appends; a failed allocation sticks. */
-typedef struct jbuf {
-    char *p;
-    size_t len, cap;
-    int bad;
-} jbuf;
-
-static void jprintf(jbuf *j, const char *fmt, ...) TOOL_PRINTF(2, 3);
-static void jprintf(jbuf *j, const char *fmt, ...)
-{
-    va_list ap;
-    int n;
-    if (j->bad)
-        return;
-    for (;;) {
-        size_t room = j->cap - j->len;
-        va_start(ap, fmt);
-        n = vsnprintf(j->p ? j->p + j->len : NULL, j->p ? room : 0, fmt, ap);
-        va_end(ap);
-        if (n < 0) {
-            j->bad = 1;
-            return;
-        }
-        if (j->p != NULL && (size_t)n < room) {
-            j->len += (size_t)n;
-            return;
-        }
-        {
-            size_t cap = j->cap ? j->cap * 2 : 4096;
-            char *np;
-            while (cap < j->len + (size_t)n + 1)
-                cap *= 2;
-            np = realloc(j->p, cap);
-            if (np == NULL) {
-                j->bad = 1;
-                return;
-            }
-            j->p = np;
-            j->cap = cap;
-        }
-    }
-}
-
-/* A number, or null when not finite (JSON has no inf). */
-static void jnum(jbuf *j, const char *key, double v, const char *f)
-{
-    jprintf(j, ", \"%s\": ", key);
-    if (isfinite(v))
-        jprintf(j, f, v);
-    else
-        jprintf(j, "null");
-}
-
-static void json_acc(jbuf *j, const char *pre, const fxd_accuracy *a)
+static void json_acc(tbuf *j, const char *pre, const fxd_accuracy *a)
 {
     char k[64];
     snprintf(k, sizeof k, "%spsnr_db", pre);
-    jnum(j, k, a->psnr, "%.3f");
+    json_num(j, k, a->psnr, "%.3f");
     snprintf(k, sizeof k, "%smax_err", pre);
-    jnum(j, k, a->max_abs, "%.4f");
+    json_num(j, k, a->max_abs, "%.4f");
     snprintf(k, sizeof k, "%smean_err", pre);
-    jnum(j, k, a->mean, "%.6f");
+    json_num(j, k, a->mean, "%.6f");
     snprintf(k, sizeof k, "%smean_abs_err", pre);
-    jnum(j, k, a->mean_abs, "%.6f");
+    json_num(j, k, a->mean_abs, "%.6f");
 }
 
 /* The 1-minute load average, or -1. */
@@ -993,97 +898,97 @@ static void cpu_model(char *buf, size_t n)
 
 static int write_json(const options *o, const rows *R, int cv_threads)
 {
-    jbuf j = {NULL, 0, 0, 0};
+    tbuf j = {NULL, 0, 0, 0};
     char cpu[128];
     size_t i;
     unsigned k;
     int st;
 
     cpu_model(cpu, sizeof cpu);
-    jprintf(&j, "{\n  \"tool\": \"fxd-bench %s\",\n  \"cpu\": \"%s\",\n  \"online_cpus\": %ld",
+    tbuf_printf(&j, "{\n  \"tool\": \"fxd-bench %s\",\n  \"cpu\": \"%s\",\n  \"online_cpus\": %ld",
             fxd_version(), cpu, sysconf(_SC_NPROCESSORS_ONLN));
-    jnum(&j, "loadavg_start", g_load0, "%.2f");
-    jnum(&j, "loadavg_end", g_load1, "%.2f");
-    jprintf(&j, ",\n  \"frames\": %d,\n  \"warmup\": %d,\n  \"threads\": [", o->frames, o->warmup);
+    json_num(&j, "loadavg_start", g_load0, "%.2f");
+    json_num(&j, "loadavg_end", g_load1, "%.2f");
+    tbuf_printf(&j, ",\n  \"frames\": %d,\n  \"warmup\": %d,\n  \"threads\": [", o->frames, o->warmup);
     for (k = 0; k < o->nthreads; k++)
-        jprintf(&j, "%s%u", k ? ", " : "", o->threads[k]);
-    jprintf(&j, "],\n  \"kernels\": [");
+        tbuf_printf(&j, "%s%u", k ? ", " : "", o->threads[k]);
+    tbuf_printf(&j, "],\n  \"kernels\": [");
     for (k = 0; k < g_nkernels; k++)
-        jprintf(&j, "%s\"%s\"", k ? ", " : "", g_kernels[k].name);
-    jprintf(&j, "],\n  \"kernel_api\": %s,\n", BENCH_KERNEL_API ? "true" : "false");
-    jprintf(&j, "  \"percentiles\": \"nearest rank\",\n  \"interleaved\": true,\n");
+        tbuf_printf(&j, "%s\"%s\"", k ? ", " : "", g_kernels[k].name);
+    tbuf_printf(&j, "],\n  \"kernel_api\": %s,\n", BENCH_KERNEL_API ? "true" : "false");
+    tbuf_printf(&j, "  \"percentiles\": \"nearest rank\",\n  \"interleaved\": true,\n");
 #if FXD_HAVE_OPENCV
     if (o->opencv)
-        jprintf(&j, "  \"opencv\": {\"version\": \"%s\", \"parallel_framework\": \"%s\", "
+        tbuf_printf(&j, "  \"opencv\": {\"version\": \"%s\", \"parallel_framework\": \"%s\", "
                     "\"set_num_threads\": 0, \"get_num_threads_after\": %d, "
                     "\"maps\": \"CV_16SC2 + CV_16UC1 from convertMaps (linear), CV_16SC2 "
                     "rounded (nearest)\", \"border\": \"BORDER_CONSTANT\"},\n",
                 bench_cv_version(), bench_cv_parallel_framework(), cv_threads);
     else
-        jprintf(&j, "  \"opencv\": null,\n");
+        tbuf_printf(&j, "  \"opencv\": null,\n");
 #else
     (void)cv_threads;
-    jprintf(&j, "  \"opencv\": null,\n");
+    tbuf_printf(&j, "  \"opencv\": null,\n");
 #endif
     if (o->callgrind)
-        jprintf(&j, "  \"callgrind_frames\": %d,\n", o->cg_frames);
+        tbuf_printf(&j, "  \"callgrind_frames\": %d,\n", o->cg_frames);
     else
-        jprintf(&j, "  \"callgrind_frames\": null,\n");
-    jprintf(&j, "  \"cases\": [");
+        tbuf_printf(&j, "  \"callgrind_frames\": null,\n");
+    tbuf_printf(&j, "  \"cases\": [");
     for (k = 0; k < NCASES; k++)
-        jprintf(&j, "%s\n    {\"case\": \"%s\", \"src\": [%u, %u], \"radius\": %.1f, "
+        tbuf_printf(&j, "%s\n    {\"case\": \"%s\", \"src\": [%u, %u], \"radius\": %.1f, "
                     "\"projection\": \"equidistant\", \"fov_deg\": 180, \"out\": [%u, %u], "
                     "\"hfov_deg\": %.1f, \"output_px\": %u}",
                 k ? "," : "", cases[k].name, (unsigned)cases[k].sw, (unsigned)cases[k].sh,
                 cases[k].radius, (unsigned)cases[k].ow, (unsigned)cases[k].oh,
                 cases[k].hfov_deg, (unsigned)(cases[k].ow * cases[k].oh));
-    jprintf(&j, "\n  ],\n  \"results\": [\n");
+    tbuf_printf(&j, "\n  ],\n  \"results\": [\n");
     for (i = 0; i < R->n; i++) {
         const row *r = &R->r[i];
-        jprintf(&j, "    {\"case\": \"%s\", \"setting\": \"%s\", \"format\": \"%s\", "
+        tbuf_printf(&j, "    {\"case\": \"%s\", \"setting\": \"%s\", \"format\": \"%s\", "
                     "\"kind\": \"%s\", \"frac_bits\": %u, \"impl\": \"%s\", \"library\": \"%s\", "
                     "\"threads\": %u, \"frames\": %d",
                 r->cs, r->setting, r->fmt, r->kind, r->frac, r->impl,
                 r->is_cv ? "opencv" : "fxdewarp", r->threads, r->frames);
-        jnum(&j, "median_ms", r->st.median * 1e3, "%.4f");
-        jnum(&j, "p99_ms", r->st.p99 * 1e3, "%.4f");
-        jnum(&j, "p99_over_median", r->st.p99 / r->st.median, "%.4f");
-        jnum(&j, "min_ms", r->st.min * 1e3, "%.4f");
-        jnum(&j, "p25_ms", r->st.p25 * 1e3, "%.4f");
-        jnum(&j, "p75_ms", r->st.p75 * 1e3, "%.4f");
-        jnum(&j, "max_ms", r->st.max * 1e3, "%.4f");
-        jnum(&j, "mean_ms", r->st.mean * 1e3, "%.4f");
-        jnum(&j, "stddev_ms", r->st.sd * 1e3, "%.4f");
-        jnum(&j, "iqr_over_median", (r->st.p75 - r->st.p25) / r->st.median, "%.4f");
-        jnum(&j, "mpix_s", r->mpix, "%.2f");
-        jnum(&j, "ns_per_px", r->ns_px, "%.4f");
-        jnum(&j, "cpu_over_wall", r->cpu_wall, "%.3f");
-        jprintf(&j, ", \"map_bytes\": %zu", r->map_bytes);
-        jnum(&j, "map_bytes_per_px", r->bytes_px, "%.4f");
+        json_num(&j, "median_ms", r->st.median * 1e3, "%.4f");
+        json_num(&j, "p99_ms", r->st.p99 * 1e3, "%.4f");
+        json_num(&j, "p99_over_median", r->st.p99 / r->st.median, "%.4f");
+        json_num(&j, "min_ms", r->st.min * 1e3, "%.4f");
+        json_num(&j, "p25_ms", r->st.p25 * 1e3, "%.4f");
+        json_num(&j, "p75_ms", r->st.p75 * 1e3, "%.4f");
+        json_num(&j, "max_ms", r->st.max * 1e3, "%.4f");
+        json_num(&j, "mean_ms", r->st.mean * 1e3, "%.4f");
+        json_num(&j, "stddev_ms", r->st.sd * 1e3, "%.4f");
+        json_num(&j, "iqr_over_median", (r->st.p75 - r->st.p25) / r->st.median, "%.4f");
+        json_num(&j, "mpix_s", r->mpix, "%.2f");
+        json_num(&j, "ns_per_px", r->ns_px, "%.4f");
+        json_num(&j, "cpu_over_wall", r->cpu_wall, "%.3f");
+        tbuf_printf(&j, ", \"map_bytes\": %zu", r->map_bytes);
+        json_num(&j, "map_bytes_per_px", r->bytes_px, "%.4f");
         if (r->vs_cv > 0) {
-            jnum(&j, "time_over_opencv_linear", r->vs_cv, "%.4f");
-            jnum(&j, "time_over_opencv_linear_paired", r->vs_cv_paired, "%.4f");
+            json_num(&j, "time_over_opencv_linear", r->vs_cv, "%.4f");
+            json_num(&j, "time_over_opencv_linear_paired", r->vs_cv_paired, "%.4f");
         }
         if (r->vs_1t > 0)
-            jnum(&j, "speedup_over_1_thread", r->vs_1t, "%.4f");
+            json_num(&j, "speedup_over_1_thread", r->vs_1t, "%.4f");
         if (r->ir_px >= 0)
-            jnum(&j, "instructions_per_px", r->ir_px, "%.3f");
+            json_num(&j, "instructions_per_px", r->ir_px, "%.3f");
         if (r->is_cv)
-            jprintf(&j, ", \"bytes_differing_from_fxdewarp\": %zu, \"max_difference\": %u",
+            tbuf_printf(&j, ", \"bytes_differing_from_fxdewarp\": %zu, \"max_difference\": %u",
                     r->diff_bytes, r->diff_max);
         if (r->have_acc) {
             json_acc(&j, "", &r->acc);
             json_acc(&j, "noise_", &r->acc_noise);
         }
-        jprintf(&j, "}%s\n", i + 1 < R->n ? "," : "");
+        tbuf_printf(&j, "}%s\n", i + 1 < R->n ? "," : "");
     }
-    jprintf(&j, "  ]\n}\n");
+    tbuf_printf(&j, "  ]\n}\n");
     if (j.bad) {
-        free(j.p);
+        tbuf_free(&j);
         return FXD_E_NOMEM;
     }
     st = fxd_file_write_atomic(o->json, j.p, j.len);
-    free(j.p);
+    tbuf_free(&j);
     return st;
 }
 

@@ -13,7 +13,6 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,6 +25,7 @@
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
 
+#include "common/json.h"
 #include "common/tool.h"
 
 #ifndef M_PI
@@ -256,61 +256,6 @@ static int load_csv(const char *path, fxd_calib_csv *csv, fxd_calib_csv_kind wan
                          kinds[want]);
     }
     return TOOL_EXIT_OK;
-}
-
-static int write_out(const char *path, const void *buf, size_t len)
-{
-    int st = fxd_file_write_atomic(path, buf, len), e = errno;
-    if (st == FXD_E_IO)
-        return tool_fail(TOOL_EXIT_OUTPUT, "%s: cannot write: %s", path, strerror(e));
-    if (st != FXD_OK)
-        return tool_fail(tool_exit_for_output(st), "%s: cannot write: %s (status %d)", path,
-                         fxd_status_str(st), st);
-    return TOOL_EXIT_OK;
-}
-
-/* A growing text buffer for outputs. */
-typedef struct tbuf {
-    char *p;
-    size_t len, cap;
-    int failed;
-} tbuf;
-
-static void tb_printf(tbuf *b, const char *fmt, ...) TOOL_PRINTF(2, 3);
-
-static void tb_printf(tbuf *b, const char *fmt, ...)
-{
-    va_list ap;
-    int n;
-    if (b->failed)
-        return;
-    for (;;) {
-        size_t room = b->cap - b->len;
-        va_start(ap, fmt);
-        n = vsnprintf(b->p ? b->p + b->len : NULL, b->p ? room : 0, fmt, ap);
-        va_end(ap);
-        if (n < 0) {
-            b->failed = 1;
-            return;
-        }
-        if (b->p && (size_t)n < room) {
-            b->len += (size_t)n;
-            return;
-        }
-        {
-            size_t cap = b->cap ? b->cap * 2 : 4096;
-            char *q;
-            while (cap < b->len + (size_t)n + 1)
-                cap *= 2;
-            q = realloc(b->p, cap);
-            if (!q) {
-                b->failed = 1;
-                return;
-            }
-            b->p = q;
-            b->cap = cap;
-        }
-    }
 }
 
 /* Photo coordinates of a CSV in its own unit, from the nominal centre. */
@@ -564,7 +509,7 @@ static int write_coeffs(const photo *p, int m, const solve_args *a, const char *
     st = fxd_calib_coeffs_write(&cf, &text, &len);
     if (st != FXD_OK)
         return tool_fail(TOOL_EXIT_INTERNAL, "cannot format the coefficients: %s (status %d)", fxd_status_str(st), st);
-    rc = write_out(path, text, len);
+    rc = tool_write_file(path, text, len);
     free(text);
     if (rc == TOOL_EXIT_OK)
         fprintf(stderr, "fxd-calib: wrote %s (%s coefficients of %s)\n", path, method_label(m),
@@ -608,7 +553,7 @@ static int write_lens(const photo *p, int m, const solve_args *a, const char *pa
     if (st != FXD_OK)
         return tool_fail(TOOL_EXIT_INTERNAL, "cannot format the lens file: %s (status %d)",
                          fxd_status_str(st), st);
-    rc = write_out(path, text, len);
+    rc = tool_write_file(path, text, len);
     free(text);
     if (rc != TOOL_EXIT_OK)
         return rc;
@@ -1002,9 +947,9 @@ static int cmd_intersect(int argc, char **argv, int first)
         return rc;
     }
     memset(&tb, 0, sizeof tb);
-    tb_printf(&tb, "# fxd-calib intersect: %s, %s (docs/calib.md); s0 in %s\n", pos[0], pos[1],
+    tbuf_printf(&tb, "# fxd-calib intersect: %s, %s (docs/calib.md); s0 in %s\n", pos[0], pos[1],
               fxd_calib_image_unit_name(cf[0].image));
-    tb_printf(&tb, "# units: object=%s\nid,X,Y,Z,m_X,m_Y,m_Z,s0\n",
+    tbuf_printf(&tb, "# units: object=%s\nid,X,Y,Z,m_X,m_Y,m_Z,s0\n",
               fxd_calib_object_unit_name(cf[0].object));
     for (i = 0; i < csv.n; i++) {
         const fxd_calib_row *r = &csv.rows[i];
@@ -1021,22 +966,22 @@ static int cmd_intersect(int argc, char **argv, int first)
         if (st != FXD_OK) {
             rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: point %s: %s", pos[2], r->line, r->id,
                            e.message);
-            free(tb.p);
+            tbuf_free(&tb);
             fxd_calib_csv_free(&csv);
             return rc;
         }
-        tb_printf(&tb, "%s,%.10g,%.10g,%.10g,%.6g,%.6g,%.6g,%.6g\n", r->id, o.X[0], o.X[1],
+        tbuf_printf(&tb, "%s,%.10g,%.10g,%.10g,%.6g,%.6g,%.6g,%.6g\n", r->id, o.X[0], o.X[1],
                   o.X[2], o.m[0], o.m[1], o.m[2], o.sigma0);
     }
-    if (tb.failed) {
-        free(tb.p);
+    if (tb.bad) {
+        tbuf_free(&tb);
         fxd_calib_csv_free(&csv);
         return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
     }
-    rc = write_out(out, tb.p, tb.len);
+    rc = tool_write_file(out, tb.p, tb.len);
     if (rc == TOOL_EXIT_OK && strcmp(out, "-") != 0)
         fprintf(stderr, "fxd-calib: wrote %s: %zu points\n", out, csv.n);
-    free(tb.p);
+    tbuf_free(&tb);
     fxd_calib_csv_free(&csv);
     return rc;
 }
@@ -1328,7 +1273,7 @@ static int cmd_plane(int argc, char **argv, int first)
                 valid += !ones;
             }
         }
-        rc = write_out(out, buf, len);
+        rc = tool_write_file(out, buf, len);
         free(buf);
         if (rc == TOOL_EXIT_OK)
             fprintf(stderr,

@@ -320,12 +320,16 @@ $(BENCH_CV_OBJ): tools/bench_opencv.cpp $(CFG)/cc.stamp $(CFG)/opencv.stamp
 	  $(DEPFLAGS) -c $< -o $@
 endif
 
-# The fake V4L2 devices of test_cam: libv4l2 plugins.
-$(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(CFG)/cc.stamp $(CFG)/v4l2.stamp
+# The fake V4L2 devices of test_cam: libv4l2 plugins, each with the
+# parsing and answers they share (fake_common.c). The plugin's own source
+# goes last, so that its includes are what the one .d file records.
+V4L2_FAKE_COMMON := tests/v4l2fake/fake_common.c
+$(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(V4L2_FAKE_COMMON) $(CFG)/cc.stamp \
+              $(CFG)/v4l2.stamp
 	@mkdir -p $(dir $@)
 	@$(call msg,CC,$@)
 	$(Q)$(CC) -std=c99 -D_GNU_SOURCE -fPIC -shared $(WARN) $(V4L2_CFLAGS) $(ARCH_CFLAGS) $(CFLAGS) \
-	  $(LDFLAGS) $(DEPFLAGS) -o $@ $<
+	  $(LDFLAGS) $(DEPFLAGS) -o $@ $(V4L2_FAKE_COMMON) $<
 
 # The OpenCV reference of test_lens_opencv (host compiler, host OpenCV).
 $(OPENCV_REF): tests/opencv_ref.cpp $(CFG)/lenscv.stamp

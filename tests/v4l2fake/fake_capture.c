@@ -24,7 +24,7 @@
  *
  * libv4l2 maps the buffers with mmap on the descriptor itself, so the
  * plugin backs them with the file: REQBUFS ftruncates it, QUERYBUF gives
- * offset BASE + i * bufsize, and DQBUF pwrites the frame at its buffer's
+ * offset FAKE_BASE + i * bufsize, and DQBUF pwrites the frame at its buffer's
  * offset just before handing the buffer out. Frame k of the stream is
  * frame k mod N of the Y4M, converted to the negotiated format (YUYV and
  * UYVY repeat each 4:2:0 chroma row on both luma rows, so libv4l2's YUYV to
@@ -43,10 +43,10 @@
 #include <libv4l-plugin.h>
 #include <linux/videodev2.h>
 
-#define HDR_MAX 4096
-#define BASE ((off_t)1 << 16)
+#include "fake_common.h"
+
 #define MAX_FMTS 4
-#define MAX_BUFS 32
+#define MAX_BUFS FAKE_MAX_BUFS
 
 typedef struct fake {
     uint32_t fmts[MAX_FMTS];
@@ -77,16 +77,6 @@ static int64_t now_ns(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static uint32_t fourcc_of(const char *s, size_t n)
-{
-    if (n == 4 && memcmp(s, "NV12", 4) == 0) return V4L2_PIX_FMT_NV12;
-    if (n == 4 && memcmp(s, "GREY", 4) == 0) return V4L2_PIX_FMT_GREY;
-    if (n == 4 && memcmp(s, "YUYV", 4) == 0) return V4L2_PIX_FMT_YUYV;
-    if (n == 4 && memcmp(s, "UYVY", 4) == 0) return V4L2_PIX_FMT_UYVY;
-    if (n == 4 && memcmp(s, "YU12", 4) == 0) return V4L2_PIX_FMT_YUV420;
-    return 0;
 }
 
 static void geometry(fake *f, uint32_t fourcc, size_t *bpl, size_t *size)
@@ -144,59 +134,57 @@ static int load_y4m(fake *f, const char *path)
     return f->nframes > 0 ? 0 : -1;
 }
 
+/* The header's tokens, while fake_init reads it. */
+typedef struct header_ctx {
+    fake *f;
+    char y4m[1024];
+} header_ctx;
+
+static void header_token(void *ctx, char *tok)
+{
+    header_ctx *hc = ctx;
+    fake *f = hc->f;
+    unsigned a, b;
+    if (strncmp(tok, "formats=", 8) == 0) {
+        f->nfmts = fake_formats(tok + 8, f->fmts, f->nfmts, MAX_FMTS);
+    } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
+        f->w = a;
+        f->h = b;
+    } else if (strncmp(tok, "y4m=", 4) == 0) {
+        snprintf(hc->y4m, sizeof hc->y4m, "%s", tok + 4);
+    } else if (strncmp(tok, "interval_us=", 12) == 0) {
+        f->interval_us = atol(tok + 12);
+    } else if (strncmp(tok, "gap_at=", 7) == 0) {
+        f->gap_at = atol(tok + 7);
+    } else if (strncmp(tok, "gap=", 4) == 0) {
+        f->gap = atol(tok + 4);
+    } else if (strncmp(tok, "fail_at=", 8) == 0) {
+        f->fail_at = atol(tok + 8);
+    } else if (strncmp(tok, "errno=", 6) == 0) {
+        f->fail_errno = atol(tok + 6);
+    } else if (strncmp(tok, "stall_at=", 9) == 0) {
+        f->stall_at = atol(tok + 9);
+    }
+}
+
 static void *fake_init(int fd)
 {
-    char hdr[HDR_MAX + 1];
-    ssize_t n = pread(fd, hdr, HDR_MAX, 0);
+    char hdr[FAKE_HDR_MAX + 1], *text;
+    header_ctx hc;
     fake *f;
-    char *line, *save = NULL;
-    char y4m[1024] = "";
 
-    if (n < 8 || memcmp(hdr, "FXDFAKE\n", 8) != 0)
+    if ((text = fake_header(fd, "FXDFAKE\n", hdr)) == NULL)
         return NULL;
-    hdr[n] = '\0';
     f = calloc(1, sizeof *f);
     if (f == NULL)
         return NULL;
     f->fail_errno = ENODEV;
     f->gap_at = f->fail_at = f->stall_at = -1;
-    for (line = strtok_r(hdr + 8, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
-        char *tok, *s2 = NULL;
-        for (tok = strtok_r(line, " ", &s2); tok != NULL; tok = strtok_r(NULL, " ", &s2)) {
-            unsigned a, b;
-            if (strncmp(tok, "formats=", 8) == 0) {
-                const char *q = tok + 8;
-                while (*q && f->nfmts < MAX_FMTS) {
-                    size_t l = strcspn(q, ",");
-                    uint32_t fc = fourcc_of(q, l);
-                    if (fc)
-                        f->fmts[f->nfmts++] = fc;
-                    q += l;
-                    if (*q == ',')
-                        q++;
-                }
-            } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
-                f->w = a;
-                f->h = b;
-            } else if (strncmp(tok, "y4m=", 4) == 0) {
-                snprintf(y4m, sizeof y4m, "%s", tok + 4);
-            } else if (strncmp(tok, "interval_us=", 12) == 0) {
-                f->interval_us = atol(tok + 12);
-            } else if (strncmp(tok, "gap_at=", 7) == 0) {
-                f->gap_at = atol(tok + 7);
-            } else if (strncmp(tok, "gap=", 4) == 0) {
-                f->gap = atol(tok + 4);
-            } else if (strncmp(tok, "fail_at=", 8) == 0) {
-                f->fail_at = atol(tok + 8);
-            } else if (strncmp(tok, "errno=", 6) == 0) {
-                f->fail_errno = atol(tok + 6);
-            } else if (strncmp(tok, "stall_at=", 9) == 0) {
-                f->stall_at = atol(tok + 9);
-            }
-        }
-    }
-    if (f->nfmts == 0 || f->w == 0 || f->h == 0 || load_y4m(f, y4m) != 0) {
-        fprintf(stderr, "fake_capture: bad device header (formats, size, y4m=%s)\n", y4m);
+    hc.f = f;
+    hc.y4m[0] = '\0';
+    fake_tokens(text, header_token, &hc);
+    if (f->nfmts == 0 || f->w == 0 || f->h == 0 || load_y4m(f, hc.y4m) != 0) {
+        fprintf(stderr, "fake_capture: bad device header (formats, size, y4m=%s)\n", hc.y4m);
         free(f->frames);
         free(f);
         return NULL;
@@ -216,33 +204,16 @@ static void fake_close(void *priv)
     free(f);
 }
 
-static int fail(int e)
-{
-    errno = e;
-    return -1;
-}
-
 static int has_fmt(const fake *f, uint32_t fc)
 {
-    unsigned i;
-    for (i = 0; i < f->nfmts; i++)
-        if (f->fmts[i] == fc)
-            return 1;
-    return 0;
+    return fake_has_fmt(f->fmts, f->nfmts, fc);
 }
 
 static void fill_fmt(fake *f, struct v4l2_format *fmt, uint32_t fc)
 {
     size_t bpl, size;
     geometry(f, fc, &bpl, &size);
-    memset(&fmt->fmt.pix, 0, sizeof fmt->fmt.pix);
-    fmt->fmt.pix.width = f->w;
-    fmt->fmt.pix.height = f->h;
-    fmt->fmt.pix.pixelformat = fc;
-    fmt->fmt.pix.field = V4L2_FIELD_NONE;
-    fmt->fmt.pix.bytesperline = (uint32_t)bpl;
-    fmt->fmt.pix.sizeimage = (uint32_t)size;
-    fmt->fmt.pix.colorspace = V4L2_COLORSPACE_SMPTE170M;
+    fake_pix(&fmt->fmt.pix, fc, f->w, f->h, bpl, size);
 }
 
 /* Frame k in the current format into f->work. */
@@ -297,13 +268,13 @@ static int dqbuf(fake *f, int fd, struct v4l2_buffer *b)
     unsigned i;
 
     if (!f->streaming)
-        return fail(EINVAL);
+        return fake_fail(EINVAL);
     if (f->fail_at >= 0 && f->delivered >= f->fail_at)
-        return fail((int)f->fail_errno);
+        return fake_fail((int)f->fail_errno);
     if (f->stall_at >= 0 && f->delivered >= f->stall_at)
-        return fail(EAGAIN);
+        return fake_fail(EAGAIN);
     if (f->nq == 0)
-        return fail(EAGAIN);
+        return fake_fail(EAGAIN);
     t = now_ns();
     if (f->interval_us > 0 && t < f->next_ns) {
         /* A real device would not be readable yet, and poll() would have
@@ -322,9 +293,9 @@ static int dqbuf(fake *f, int fd, struct v4l2_buffer *b)
     f->nq--;
     f->isq[idx] = 0;
     render(f, f->delivered, f->work);
-    if (pwrite(fd, f->work, f->sizeimage, BASE + (off_t)idx * (off_t)f->bufsize) !=
+    if (pwrite(fd, f->work, f->sizeimage, fake_buf_offset((uint32_t)idx, f->bufsize)) !=
         (ssize_t)f->sizeimage)
-        return fail(EIO);
+        return fake_fail(EIO);
     if (f->gap_at >= 0 && f->delivered == f->gap_at)
         f->seq_extra += (uint32_t)f->gap;
     memset(b, 0, sizeof *b);
@@ -333,7 +304,7 @@ static int dqbuf(fake *f, int fd, struct v4l2_buffer *b)
     b->memory = V4L2_MEMORY_MMAP;
     b->bytesused = (uint32_t)f->sizeimage;
     b->length = (uint32_t)f->bufsize;
-    b->m.offset = (uint32_t)(BASE + (off_t)idx * (off_t)f->bufsize);
+    b->m.offset = (uint32_t)fake_buf_offset((uint32_t)idx, f->bufsize);
     b->field = V4L2_FIELD_NONE;
     b->flags = V4L2_BUF_FLAG_DONE | V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
     t = now_ns();
@@ -350,33 +321,16 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
 {
     fake *f = priv;
     switch (req) {
-    case VIDIOC_QUERYCAP: {
-        struct v4l2_capability *c = arg;
-        memset(c, 0, sizeof *c);
-        snprintf((char *)c->driver, sizeof c->driver, "fxdfake");
-        snprintf((char *)c->card, sizeof c->card, "fxdewarp fake capture");
-        snprintf((char *)c->bus_info, sizeof c->bus_info, "platform:fxdfake");
-        c->version = 0x060100;
-        c->device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
-        c->capabilities = c->device_caps | V4L2_CAP_DEVICE_CAPS;
+    case VIDIOC_QUERYCAP:
+        fake_querycap(arg, "fxdfake", "fxdewarp fake capture",
+                      V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING);
         return 0;
-    }
-    case VIDIOC_ENUM_FMT: {
-        struct v4l2_fmtdesc *d = arg;
-        uint32_t i = d->index;
-        if (d->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || i >= f->nfmts)
-            return fail(EINVAL);
-        memset(d, 0, sizeof *d);
-        d->index = i;
-        d->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        d->pixelformat = f->fmts[i];
-        snprintf((char *)d->description, sizeof d->description, "%.4s", (const char *)&f->fmts[i]);
-        return 0;
-    }
+    case VIDIOC_ENUM_FMT:
+        return fake_enum_fmt(arg, V4L2_BUF_TYPE_VIDEO_CAPTURE, f->fmts, f->nfmts);
     case VIDIOC_ENUM_FRAMESIZES: {
         struct v4l2_frmsizeenum *s = arg;
         if (s->index != 0 || !has_fmt(f, s->pixel_format))
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         s->type = V4L2_FRMSIZE_TYPE_DISCRETE;
         s->discrete.width = f->w;
         s->discrete.height = f->h;
@@ -385,7 +339,7 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_G_FMT: {
         struct v4l2_format *fmt = arg;
         if (fmt->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         fill_fmt(f, fmt, f->fourcc);
         return 0;
     }
@@ -394,11 +348,11 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
         struct v4l2_format *fmt = arg;
         uint32_t fc;
         if (fmt->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         fc = has_fmt(f, fmt->fmt.pix.pixelformat) ? fmt->fmt.pix.pixelformat : f->fmts[0];
         if (req == VIDIOC_S_FMT) {
             if (f->nbufs > 0)
-                return fail(EBUSY);
+                return fake_fail(EBUSY);
             f->fourcc = fc;
             geometry(f, fc, &f->bpl, &f->sizeimage);
         }
@@ -409,7 +363,7 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_S_PARM: {
         struct v4l2_streamparm *p = arg;
         if (p->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         memset(&p->parm, 0, sizeof p->parm);
         p->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
         p->parm.capture.timeperframe.numerator = f->interval_us > 0 ? (uint32_t)f->interval_us : 1;
@@ -419,26 +373,21 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_REQBUFS: {
         struct v4l2_requestbuffers *r = arg;
         if (r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || r->memory != V4L2_MEMORY_MMAP)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (f->streaming)
-            return fail(EBUSY);
+            return fake_fail(EBUSY);
         f->nq = 0;
         memset(f->isq, 0, sizeof f->isq);
         if (r->count == 0) {
             f->nbufs = 0;
             return 0;
         }
-        if (r->count > MAX_BUFS)
-            r->count = MAX_BUFS;
-        if (r->count < 2)
-            r->count = 2;
-        f->bufsize = (f->sizeimage + 4095u) & ~(size_t)4095u;
-        if (ftruncate(fd, BASE + (off_t)r->count * (off_t)f->bufsize) != 0)
-            return fail(ENOMEM);
+        if (fake_alloc_bufs(fd, r, f->sizeimage, &f->bufsize) != 0)
+            return -1;
         free(f->work);
         f->work = malloc(f->sizeimage);
         if (f->work == NULL)
-            return fail(ENOMEM);
+            return fake_fail(ENOMEM);
         f->nbufs = r->count;
         return 0;
     }
@@ -447,16 +396,16 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
         struct v4l2_buffer *b = arg;
         uint32_t i = b->index;
         if (b->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || i >= f->nbufs)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (req == VIDIOC_QBUF) {
             if (f->isq[i])
-                return fail(EINVAL);
+                return fake_fail(EINVAL);
             f->isq[i] = 1;
             f->queued[f->nq++] = (int)i;
         }
         b->memory = V4L2_MEMORY_MMAP;
         b->length = (uint32_t)f->bufsize;
-        b->m.offset = (uint32_t)(BASE + (off_t)i * (off_t)f->bufsize);
+        b->m.offset = (uint32_t)fake_buf_offset(i, f->bufsize);
         /* No V4L2_BUF_FLAG_MAPPED: the plugin cannot see munmap, and
          * libv4l2 refuses REQBUFS(0) while QUERYBUF says mapped. */
         b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | (f->isq[i] ? V4L2_BUF_FLAG_QUEUED : 0u);
@@ -467,7 +416,7 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
         return dqbuf(f, fd, arg);
     case VIDIOC_STREAMON:
         if (f->nbufs == 0)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (!f->streaming) {
             f->streaming = 1;
             f->next_ns = now_ns();
@@ -479,7 +428,7 @@ static int fake_ioctl(void *priv, int fd, unsigned long req, void *arg)
         memset(f->isq, 0, sizeof f->isq);
         return 0;
     default:
-        return fail(ENOTTY);
+        return fake_fail(ENOTTY);
     }
 }
 

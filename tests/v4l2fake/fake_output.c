@@ -26,7 +26,7 @@
  * is answered with the output's.
  *
  * Buffers are backed by the file as the capture fake's are: REQBUFS
- * ftruncates it, QUERYBUF gives offset BASE + i * bufsize, the application
+ * ftruncates it, QUERYBUF gives offset FAKE_BASE + i * bufsize, the application
  * mmaps and fills them. QBUF reads the buffer back from the file and
  * appends one record to PATH:
  *
@@ -50,10 +50,10 @@
 #include <libv4l-plugin.h>
 #include <linux/videodev2.h>
 
-#define HDR_MAX 4096
-#define BASE ((off_t)1 << 16)
+#include "fake_common.h"
+
 #define MAX_FMTS 5
-#define MAX_BUFS 32
+#define MAX_BUFS FAKE_MAX_BUFS
 
 typedef struct fakeout {
     uint32_t fmts[MAX_FMTS];
@@ -77,22 +77,6 @@ typedef struct fakeout {
     uint8_t *work, *packed;
 } fakeout;
 
-static int fail(int e)
-{
-    errno = e;
-    return -1;
-}
-
-static uint32_t fourcc_of(const char *s, size_t n)
-{
-    if (n == 4 && memcmp(s, "NV12", 4) == 0) return V4L2_PIX_FMT_NV12;
-    if (n == 4 && memcmp(s, "GREY", 4) == 0) return V4L2_PIX_FMT_GREY;
-    if (n == 4 && memcmp(s, "YU12", 4) == 0) return V4L2_PIX_FMT_YUV420;
-    if (n == 4 && memcmp(s, "YUYV", 4) == 0) return V4L2_PIX_FMT_YUYV;
-    if (n == 4 && memcmp(s, "UYVY", 4) == 0) return V4L2_PIX_FMT_UYVY;
-    return 0;
-}
-
 /* Layout of fourcc at w x h with bytesperline w + pad. */
 static void geometry(const fakeout *f, uint32_t fc, uint32_t w, uint32_t h, size_t *bpl,
                      size_t *size)
@@ -109,52 +93,41 @@ static void geometry(const fakeout *f, uint32_t fc, uint32_t w, uint32_t h, size
     }
 }
 
+static void header_token(void *ctx, char *tok)
+{
+    fakeout *f = ctx;
+    unsigned a, b;
+    if (strncmp(tok, "formats=", 8) == 0) {
+        f->nfmts = fake_formats(tok + 8, f->fmts, f->nfmts, MAX_FMTS);
+    } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
+        f->size_w = a;
+        f->size_h = b;
+    } else if (strncmp(tok, "pad=", 4) == 0) {
+        f->pad = (uint32_t)atol(tok + 4) & ~1u;
+    } else if (strncmp(tok, "record=", 7) == 0) {
+        snprintf(f->record, sizeof f->record, "%s", tok + 7);
+    } else if (strcmp(tok, "caps=loopback") == 0) {
+        f->loopback = 1;
+    } else if (strncmp(tok, "fail_at=", 8) == 0) {
+        f->fail_at = atol(tok + 8);
+    } else if (strncmp(tok, "errno=", 6) == 0) {
+        f->fail_errno = atol(tok + 6);
+    }
+}
+
 static void *fo_init(int fd)
 {
-    char hdr[HDR_MAX + 1];
-    ssize_t n = pread(fd, hdr, HDR_MAX, 0);
+    char hdr[FAKE_HDR_MAX + 1], *text;
     fakeout *f;
-    char *line, *save = NULL;
 
-    if (n < 7 || memcmp(hdr, "FXDOUT\n", 7) != 0)
+    if ((text = fake_header(fd, "FXDOUT\n", hdr)) == NULL)
         return NULL;
-    hdr[n] = '\0';
     f = calloc(1, sizeof *f);
     if (f == NULL)
         return NULL;
     f->fail_at = -1;
     f->fail_errno = EIO;
-    for (line = strtok_r(hdr + 7, "\n", &save); line != NULL; line = strtok_r(NULL, "\n", &save)) {
-        char *tok, *s2 = NULL;
-        for (tok = strtok_r(line, " ", &s2); tok != NULL; tok = strtok_r(NULL, " ", &s2)) {
-            unsigned a, b;
-            if (strncmp(tok, "formats=", 8) == 0) {
-                const char *q = tok + 8;
-                while (*q && f->nfmts < MAX_FMTS) {
-                    size_t l = strcspn(q, ",");
-                    uint32_t fc = fourcc_of(q, l);
-                    if (fc)
-                        f->fmts[f->nfmts++] = fc;
-                    q += l;
-                    if (*q == ',')
-                        q++;
-                }
-            } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
-                f->size_w = a;
-                f->size_h = b;
-            } else if (strncmp(tok, "pad=", 4) == 0) {
-                f->pad = (uint32_t)atol(tok + 4) & ~1u;
-            } else if (strncmp(tok, "record=", 7) == 0) {
-                snprintf(f->record, sizeof f->record, "%s", tok + 7);
-            } else if (strcmp(tok, "caps=loopback") == 0) {
-                f->loopback = 1;
-            } else if (strncmp(tok, "fail_at=", 8) == 0) {
-                f->fail_at = atol(tok + 8);
-            } else if (strncmp(tok, "errno=", 6) == 0) {
-                f->fail_errno = atol(tok + 6);
-            }
-        }
-    }
+    fake_tokens(text, header_token, f);
     if (f->nfmts == 0) {
         f->fmts[0] = V4L2_PIX_FMT_NV12;
         f->fmts[1] = V4L2_PIX_FMT_YUV420;
@@ -184,11 +157,7 @@ static void fo_close(void *priv)
 
 static int has_fmt(const fakeout *f, uint32_t fc)
 {
-    unsigned i;
-    for (i = 0; i < f->nfmts; i++)
-        if (f->fmts[i] == fc)
-            return 1;
-    return 0;
+    return fake_has_fmt(f->fmts, f->nfmts, fc);
 }
 
 static void fill_pix(const fakeout *f, struct v4l2_pix_format *p, uint32_t fc, uint32_t w,
@@ -196,14 +165,7 @@ static void fill_pix(const fakeout *f, struct v4l2_pix_format *p, uint32_t fc, u
 {
     size_t bpl, size;
     geometry(f, fc, w, h, &bpl, &size);
-    memset(p, 0, sizeof *p);
-    p->width = w;
-    p->height = h;
-    p->pixelformat = fc;
-    p->field = V4L2_FIELD_NONE;
-    p->bytesperline = (uint32_t)bpl;
-    p->sizeimage = (uint32_t)size;
-    p->colorspace = V4L2_COLORSPACE_SMPTE170M;
+    fake_pix(p, fc, w, h, bpl, size);
 }
 
 /* The planes of buffer data `d` without row padding into f->packed; bytes. */
@@ -237,7 +199,7 @@ static int record(fakeout *f, int fd, const struct v4l2_buffer *b)
     FILE *fp;
     size_t n;
     int ok;
-    if (pread(fd, f->work, f->sizeimage, BASE + (off_t)b->index * (off_t)f->bufsize) !=
+    if (pread(fd, f->work, f->sizeimage, fake_buf_offset(b->index, f->bufsize)) !=
         (ssize_t)f->sizeimage)
         return -1;
     if (f->record[0] == '\0')
@@ -258,35 +220,18 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
 {
     fakeout *f = priv;
     switch (req) {
-    case VIDIOC_QUERYCAP: {
-        struct v4l2_capability *c = arg;
-        memset(c, 0, sizeof *c);
-        snprintf((char *)c->driver, sizeof c->driver, "fxdfakeout");
-        snprintf((char *)c->card, sizeof c->card, "fxdewarp fake output");
-        snprintf((char *)c->bus_info, sizeof c->bus_info, "platform:fxdfakeout");
-        c->version = 0x060100;
-        c->device_caps = V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_STREAMING |
-                         (f->loopback ? V4L2_CAP_VIDEO_CAPTURE : 0u);
-        c->capabilities = c->device_caps | V4L2_CAP_DEVICE_CAPS;
+    case VIDIOC_QUERYCAP:
+        fake_querycap(arg, "fxdfakeout", "fxdewarp fake output",
+                      V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_STREAMING |
+                          (f->loopback ? V4L2_CAP_VIDEO_CAPTURE : 0u));
         return 0;
-    }
-    case VIDIOC_ENUM_FMT: {
-        struct v4l2_fmtdesc *d = arg;
-        uint32_t i = d->index;
-        if (d->type != V4L2_BUF_TYPE_VIDEO_OUTPUT || i >= f->nfmts)
-            return fail(EINVAL);
-        memset(d, 0, sizeof *d);
-        d->index = i;
-        d->type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-        d->pixelformat = f->fmts[i];
-        snprintf((char *)d->description, sizeof d->description, "%.4s", (const char *)&f->fmts[i]);
-        return 0;
-    }
+    case VIDIOC_ENUM_FMT:
+        return fake_enum_fmt(arg, V4L2_BUF_TYPE_VIDEO_OUTPUT, f->fmts, f->nfmts);
     case VIDIOC_G_FMT: {
         /* The capture side (libv4l2 asks at open) sees what is written. */
         struct v4l2_format *fmt = arg;
         if (fmt->type != V4L2_BUF_TYPE_VIDEO_OUTPUT && fmt->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         fill_pix(f, &fmt->fmt.pix, f->fourcc, f->w, f->h);
         return 0;
     }
@@ -295,15 +240,15 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         struct v4l2_format *fmt = arg;
         uint32_t fc, w, h;
         if (fmt->type != V4L2_BUF_TYPE_VIDEO_OUTPUT)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         fc = has_fmt(f, fmt->fmt.pix.pixelformat) ? fmt->fmt.pix.pixelformat : f->fmts[0];
         w = f->size_w ? f->size_w : fmt->fmt.pix.width;
         h = f->size_h ? f->size_h : fmt->fmt.pix.height;
         if (w == 0 || h == 0 || w > 8192 || h > 8192)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (req == VIDIOC_S_FMT) {
             if (f->nbufs > 0)
-                return fail(EBUSY);
+                return fake_fail(EBUSY);
             f->fourcc = fc;
             f->w = w;
             f->h = h;
@@ -316,7 +261,7 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_S_PARM: {
         struct v4l2_streamparm *p = arg;
         if (p->type != V4L2_BUF_TYPE_VIDEO_OUTPUT)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (req == VIDIOC_S_PARM && p->parm.output.timeperframe.numerator != 0 &&
             p->parm.output.timeperframe.denominator != 0)
             f->tpf = p->parm.output.timeperframe;
@@ -328,28 +273,23 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_REQBUFS: {
         struct v4l2_requestbuffers *r = arg;
         if (r->type != V4L2_BUF_TYPE_VIDEO_OUTPUT || r->memory != V4L2_MEMORY_MMAP)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (f->streaming)
-            return fail(EBUSY);
+            return fake_fail(EBUSY);
         memset(f->state, 0, sizeof f->state);
         f->ndone = 0;
         if (r->count == 0) {
             f->nbufs = 0;
             return 0;
         }
-        if (r->count > MAX_BUFS)
-            r->count = MAX_BUFS;
-        if (r->count < 2)
-            r->count = 2;
-        f->bufsize = (f->sizeimage + 4095u) & ~(size_t)4095u;
-        if (ftruncate(fd, BASE + (off_t)r->count * (off_t)f->bufsize) != 0)
-            return fail(ENOMEM);
+        if (fake_alloc_bufs(fd, r, f->sizeimage, &f->bufsize) != 0)
+            return -1;
         free(f->work);
         free(f->packed);
         f->work = malloc(f->sizeimage);
         f->packed = malloc(f->sizeimage);
         if (f->work == NULL || f->packed == NULL)
-            return fail(ENOMEM);
+            return fake_fail(ENOMEM);
         f->nbufs = r->count;
         return 0;
     }
@@ -357,10 +297,10 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         struct v4l2_buffer *b = arg;
         uint32_t i = b->index;
         if (b->type != V4L2_BUF_TYPE_VIDEO_OUTPUT || i >= f->nbufs)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         b->memory = V4L2_MEMORY_MMAP;
         b->length = (uint32_t)f->bufsize;
-        b->m.offset = (uint32_t)(BASE + (off_t)i * (off_t)f->bufsize);
+        b->m.offset = (uint32_t)fake_buf_offset(i, f->bufsize);
         b->flags = f->state[i] ? V4L2_BUF_FLAG_QUEUED : 0u;
         b->bytesused = 0;
         return 0;
@@ -370,13 +310,13 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         uint32_t i = b->index;
         if (b->type != V4L2_BUF_TYPE_VIDEO_OUTPUT || b->memory != V4L2_MEMORY_MMAP ||
             i >= f->nbufs || f->state[i])
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (f->fail_at >= 0 && f->queued_total >= f->fail_at)
-            return fail((int)f->fail_errno);
+            return fake_fail((int)f->fail_errno);
         if (b->bytesused != 0 && b->bytesused < f->sizeimage)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (record(f, fd, b) != 0)
-            return fail(EIO);
+            return fake_fail(EIO);
         f->queued_total++;
         f->state[i] = 1;
         f->done[f->ndone++] = (int)i;
@@ -388,9 +328,9 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         unsigned k;
         int idx;
         if (b->type != V4L2_BUF_TYPE_VIDEO_OUTPUT)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (f->ndone == 0)
-            return fail(EAGAIN);
+            return fake_fail(EAGAIN);
         idx = f->done[0];
         for (k = 1; k < f->ndone; k++)
             f->done[k - 1] = f->done[k];
@@ -401,7 +341,7 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         b->type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
         b->memory = V4L2_MEMORY_MMAP;
         b->length = (uint32_t)f->bufsize;
-        b->m.offset = (uint32_t)(BASE + (off_t)idx * (off_t)f->bufsize);
+        b->m.offset = (uint32_t)fake_buf_offset((uint32_t)idx, f->bufsize);
         b->flags = V4L2_BUF_FLAG_DONE;
         b->sequence = f->out_seq++;
         return 0;
@@ -410,10 +350,10 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
     case VIDIOC_STREAMOFF: {
         const int *type = arg;
         if (*type != V4L2_BUF_TYPE_VIDEO_OUTPUT)
-            return fail(EINVAL);
+            return fake_fail(EINVAL);
         if (req == VIDIOC_STREAMON) {
             if (f->nbufs == 0)
-                return fail(EINVAL);
+                return fake_fail(EINVAL);
             f->streaming = 1;
         } else {
             f->streaming = 0;
@@ -423,7 +363,7 @@ static int fo_ioctl(void *priv, int fd, unsigned long req, void *arg)
         return 0;
     }
     default:
-        return fail(ENOTTY);
+        return fake_fail(ENOTTY);
     }
 }
 

@@ -28,18 +28,9 @@
 #include "fxdewarp/status.h"
 
 #include "common/calib_synth.h"
+#include "common/check.h"
 
-#define DEG (M_PI / 180)
 #define PITCH 0.006 /* mm per pixel: 36 x 24 mm on 6000 x 4000 */
-
-#define ASSERT_NEAR(a, b, tol)                                                         \
-    do {                                                                               \
-        double a_ = (a), b_ = (b), t_ = (tol);                                         \
-        if (!(fabs(a_ - b_) <= t_))                                                    \
-            print_error("%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g\n", #a, a_, #b, \
-                        b_, fabs(a_ - b_), t_);                                        \
-        assert_true(fabs(a_ - b_) <= t_);                                              \
-    } while (0)
 
 /* ---- Helpers -------------------------------------------------------------------- */
 

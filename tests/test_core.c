@@ -27,28 +27,17 @@ typedef struct rand_map {
     unsigned invalid_per_256; /* share of invalid pixels */
 } rand_map;
 
-static uint32_t hash3(uint32_t a, uint32_t b, uint32_t c)
-{
-    uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
-    h ^= h >> 15;
-    h *= 0x2C1B3C6Du;
-    h ^= h >> 12;
-    h *= 0x297A2D39u;
-    h ^= h >> 15;
-    return h;
-}
-
 /* Positions spread over the whole frame, edges included (some beyond the
  * last half pixel, which must come out invalid, some inside it, clamped). */
 static int rand_coord(void *ctx, double u, double v, double *sx, double *sy)
 {
     const rand_map *rm = ctx;
     uint32_t iu = (uint32_t)(u * 4.0 + 0.5), iv = (uint32_t)(v * 4.0 + 0.5);
-    uint32_t h = hash3(iu, iv, rm->seed);
+    uint32_t h = tu_hash3(iu, iv, rm->seed);
     if ((h & 255u) < rm->invalid_per_256)
         return 0;
-    *sx = -0.6 + (rm->src_w + 0.2) * (hash3(iu, iv, rm->seed + 1u) / 4294967296.0);
-    *sy = -0.6 + (rm->src_h + 0.2) * (hash3(iu, iv, rm->seed + 2u) / 4294967296.0);
+    *sx = -0.6 + (rm->src_w + 0.2) * (tu_hash3(iu, iv, rm->seed + 1u) / 4294967296.0);
+    *sy = -0.6 + (rm->src_h + 0.2) * (tu_hash3(iu, iv, rm->seed + 2u) / 4294967296.0);
     return 1;
 }
 

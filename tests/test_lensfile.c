@@ -19,21 +19,9 @@
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
+#include "common/check.h"
 
-#define DEG (M_PI / 180)
 #define FXD_E_OK_SENTINEL 1 /* a case that must succeed */
-
-#define ASSERT_NEAR(a, b, tol)                                                         \
-    do {                                                                               \
-        double a_ = (a), b_ = (b), t_ = (tol);                                         \
-        if (!(fabs(a_ - b_) <= t_))                                                    \
-            print_error("%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g\n", #a, a_, #b, \
-                        b_, fabs(a_ - b_), t_);                                        \
-        assert_true(fabs(a_ - b_) <= t_);                                              \
-    } while (0)
 
 static int parse_str(const char *t, fxd_lens *L, fxd_lens_provenance *p, fxd_text_error *e)
 {

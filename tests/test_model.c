@@ -17,21 +17,9 @@
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-#define DEG (M_PI / 180)
+#include "common/check.h"
 
 /* |a - b| <= tol, printing both values on failure. */
-#define ASSERT_NEAR(a, b, tol)                                                         \
-    do {                                                                               \
-        double a_ = (a), b_ = (b), t_ = (tol);                                         \
-        if (!(fabs(a_ - b_) <= t_))                                                    \
-            print_error("%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g\n", #a, a_, #b, \
-                        b_, fabs(a_ - b_), t_);                                        \
-        assert_true(fabs(a_ - b_) <= t_);                                              \
-    } while (0)
 
 static const fxd_projection all_proj[5] = {
     FXD_PROJ_EQUIDISTANT, FXD_PROJ_EQUISOLID, FXD_PROJ_STEREOGRAPHIC,

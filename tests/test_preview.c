@@ -15,25 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/check.h"
 #include "common/testutil.h"
 #include "fxdewarp/model.h"
 #include "fxdewarp/preview.h"
 #include "fxdewarp/status.h"
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-#define DEG (M_PI / 180)
-
-#define ASSERT_NEAR(a, b, tol)                                                         \
-    do {                                                                               \
-        double a_ = (a), b_ = (b), t_ = (tol);                                         \
-        if (!(fabs(a_ - b_) <= t_))                                                    \
-            print_error("%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g\n", #a, a_, #b, \
-                        b_, fabs(a_ - b_), t_);                                        \
-        assert_true(fabs(a_ - b_) <= t_);                                              \
-    } while (0)
 
 /* An RGB24 image in a guarded buffer (row pads checked too). */
 static void rgb_alloc(tu_image *t, uint32_t w, uint32_t h)

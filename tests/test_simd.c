@@ -32,17 +32,6 @@ static const char *const kernel_names[] = {"auto", "scalar", "sse2", "avx2", "ne
 
 /* ---- Coordinate functions ------------------------------------------------ */
 
-static uint32_t hash3(uint32_t a, uint32_t b, uint32_t c)
-{
-    uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
-    h ^= h >> 15;
-    h *= 0x2C1B3C6Du;
-    h ^= h >> 12;
-    h *= 0x297A2D39u;
-    h ^= h >> 15;
-    return h;
-}
-
 typedef struct coord_ctx {
     int smooth;             /* 0: every position random; 1: an affine warp plus a bend */
     uint32_t src_w, src_h, seed;
@@ -60,12 +49,12 @@ static int test_coord(void *ctx, double u, double v, double *sx, double *sy)
 {
     const coord_ctx *c = ctx;
     uint32_t iu = (uint32_t)(u * 4.0 + 8.5), iv = (uint32_t)(v * 4.0 + 8.5);
-    uint32_t h = hash3(iu, iv, c->seed);
+    uint32_t h = tu_hash3(iu, iv, c->seed);
     if ((h & 255u) < c->invalid_per_256)
         return 0;
     if (!c->smooth) {
-        *sx = -0.6 + (c->src_w + 0.2) * (hash3(iu, iv, c->seed + 1u) / 4294967296.0);
-        *sy = -0.6 + (c->src_h + 0.2) * (hash3(iu, iv, c->seed + 2u) / 4294967296.0);
+        *sx = -0.6 + (c->src_w + 0.2) * (tu_hash3(iu, iv, c->seed + 1u) / 4294967296.0);
+        *sy = -0.6 + (c->src_h + 0.2) * (tu_hash3(iu, iv, c->seed + 2u) / 4294967296.0);
         return 1;
     }
     if ((u - c->hx) * (u - c->hx) + (v - c->hy) * (v - c->hy) < c->hr * c->hr)

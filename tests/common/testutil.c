@@ -30,6 +30,17 @@ double tu_rng_unit(tu_rng *r)
     return tu_rng_u32(r) / 4294967296.0;
 }
 
+uint32_t tu_hash3(uint32_t a, uint32_t b, uint32_t c)
+{
+    uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
+    h ^= h >> 15;
+    h *= 0x2C1B3C6Du;
+    h ^= h >> 12;
+    h *= 0x297A2D39u;
+    h ^= h >> 15;
+    return h;
+}
+
 void tu_buf_alloc(tu_buf *b, size_t len, uint8_t fill)
 {
     b->raw = malloc(len + 2 * TU_GUARD);

@@ -17,6 +17,10 @@ uint32_t tu_rng_u32(tu_rng *r);
 uint32_t tu_rng_below(tu_rng *r, uint32_t n); /* 0..n-1 */
 double tu_rng_unit(tu_rng *r);                /* [0, 1) */
 
+/* A fixed mix of three words (a hash), for random but reproducible
+ * functions of a position: the suites' random maps. */
+uint32_t tu_hash3(uint32_t a, uint32_t b, uint32_t c);
+
 /* A buffer with TU_GUARD canary bytes before and after its `len` bytes. */
 #define TU_GUARD 64
 typedef struct tu_buf { uint8_t *raw; uint8_t *p; size_t len; } tu_buf;

@@ -1601,23 +1601,14 @@ static void test_st_siting(void **state)
 /* Tool exit codes: one test per row                                        */
 /* ======================================================================== */
 
-static tr_env g_env;
 static int g_env_ok;
 
 static const char *P(const char *name)
 {
-    return tr_path(g_env.dir, name);
+    return tr_p(name);
 }
 
-static int run_tool(const char *in, const char *out, const char *tool, ...)
-{
-    va_list ap;
-    int rc;
-    va_start(ap, tool);
-    rc = tr_run_tool_v(&g_env, in, out, tool, ap);
-    va_end(ap);
-    return rc;
-}
+#define run_tool tr_run
 
 /* 1 when the last run's stderr contains `s` (else says what it held). */
 static int err_has(const char *s)
@@ -1628,7 +1619,7 @@ static int err_has(const char *s)
 static int have_tool(const char *name)
 {
     char path[TR_PATH_LEN];
-    snprintf(path, sizeof path, "%s/%s", g_env.bin ? g_env.bin : ".", name);
+    snprintf(path, sizeof path, "%s/%s", tr_suite.bin ? tr_suite.bin : ".", name);
     return access(path, X_OK) == 0;
 }
 
@@ -1820,7 +1811,7 @@ static void test_exit_1_usage(void **state)
                         "plans yet"));
     assert_true(access(P("u.fxdmap"), F_OK) != 0);
     assert_int_equal(unlink(P("u422.fxdmap")), 0);
-    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+    assert_int_equal(tr_count_entries(tr_suite.dir, 0), 0);
 }
 
 static void test_exit_2_map(void **state)
@@ -1899,7 +1890,7 @@ static void test_exit_3_input(void **state)
                         "discarded: "));
     assert_true(err_has("keep.y4m is left as it was"));
     assert_true(tr_file_has(P("keep.y4m"), "old contents\n"));
-    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+    assert_int_equal(tr_count_entries(tr_suite.dir, 0), 0);
     /* Cut inside the stream header. */
     spit(P("cuthdr.y4m"), g_y4m, 12);
     assert_int_equal(run_tool(P("cuthdr.y4m"), P("out3c.y4m"), "fxd-apply", "-m",
@@ -1977,7 +1968,7 @@ static void test_exit_3_input(void **state)
                                   P("in.y4m"), "-o", P("c3.y4m"), (char *)NULL), 3);
         /* Under qemu-user VIDIOC_QUERYCAP fails with qemu's ENOSYS (it has
          * no V4L2 ioctls), not the kernel's ENOTTY. */
-        assert_true(err_has(g_env.nrunner == 0 ? "not a V4L2 device"
+        assert_true(err_has(tr_suite.nrunner == 0 ? "not a V4L2 device"
                                                : "cannot open: Function not implemented"));
         assert_true(access(P("c3.y4m"), F_OK) != 0);
     }
@@ -2078,7 +2069,7 @@ static void test_exit_5_output(void **state)
                               "gray8-coord-F5", "--impl", "scalar", "--threads", "1", "--frames",
                               "1", "--warmup", "0", "--no-opencv", "--no-accuracy", "--json",
                               P("nodir/b.json"), (char *)NULL), 5);
-    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+    assert_int_equal(tr_count_entries(tr_suite.dir, 0), 0);
 }
 
 /* A 16384 x 16384 mesh map with C420jpeg chroma of a 64 x 64 source: small
@@ -2135,7 +2126,7 @@ static void test_exit_6_internal(void **state)
     b = make_y4m(64, 64, 0, 1, &len, NULL);
     spit(P("in64.y4m"), b, len);
     free(b);
-    snprintf(tool, sizeof tool, "%s/fxd-apply", g_env.bin);
+    snprintf(tool, sizeof tool, "%s/fxd-apply", tr_suite.bin);
     {
         const char *argv[] = {
             "sh", "-c",
@@ -2150,7 +2141,7 @@ static void test_exit_6_internal(void **state)
     assert_int_equal(rc, 6);
     assert_true(err_has("fxd-apply: out of memory"));
     assert_true(access(P("o6.y4m"), F_OK) != 0);
-    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+    assert_int_equal(tr_count_entries(tr_suite.dir, 0), 0);
     /* Without the limit the same run works (the map itself is fine). */
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "info", P("huge.fxdmap"), (char *)NULL), 0);
 }
@@ -2179,13 +2170,13 @@ static int cam_ready(void)
                  "'%s' to mount the fake capture device", FXD_V4L2_PLUGIN_DIR);
         return 0;
     }
-    snprintf(fake, sizeof fake, "%.900s/../tests/v4l2fake/fake_capture.so", g_env.bin);
+    snprintf(fake, sizeof fake, "%.900s/../tests/v4l2fake/fake_capture.so", tr_suite.bin);
     if (access(fake, R_OK) != 0) {
         snprintf(g_cam_skip, sizeof g_cam_skip, "the fake capture plugin %.900s is not built",
                  fake);
         return 0;
     }
-    snprintf(g_plug, sizeof g_plug, "%s/plugins", g_env.dir);
+    snprintf(g_plug, sizeof g_plug, "%s/plugins", tr_suite.dir);
     if (mkdir(g_plug, 0755) != 0)
         return 0;
     {
@@ -2225,7 +2216,7 @@ static int run_cam(const char *dev_lines, const char *out, const char *timeout)
     argv[n++] = "-c";
     argv[n++] = "mount --bind \"$0\" " FXD_V4L2_PLUGIN_DIR " && exec \"$@\"";
     argv[n++] = g_plug;
-    n = tr_tool_argv(&g_env, argv, n, tool, "fxd-cam");
+    n = tr_tool_argv(&tr_suite, argv, n, tool, "fxd-cam");
     argv[n++] = "-m";
     argv[n++] = P("map.fxdmap");
     argv[n++] = "-d";
@@ -2236,7 +2227,7 @@ static int run_cam(const char *dev_lines, const char *out, const char *timeout)
     argv[n++] = timeout;
     argv[n] = NULL;
     return tr_wait(tr_spawn(argv, "/dev/null", P("stdout.txt"), P("stderr.txt")),
-                   120000 * tr_slowdown(&g_env));
+                   120000 * tr_slowdown(&tr_suite));
 }
 
 #define NEED_CAM()                                                               \
@@ -2291,7 +2282,7 @@ static void test_exit_8_stall(void **state)
     char dev[TR_PATH_LEN + 128], ms[16], msg[64];
     (void)state;
     NEED_CAM();
-    snprintf(ms, sizeof ms, "%d", 100 * tr_slowdown(&g_env));
+    snprintf(ms, sizeof ms, "%d", 100 * tr_slowdown(&tr_suite));
     snprintf(msg, sizeof msg, "device stalled: no frame for %s ms", ms);
     cam_dev(dev, sizeof dev, "stall_at=1");
     assert_int_equal(run_cam(dev, P("c8.y4m"), ms), 8);
@@ -2433,19 +2424,17 @@ static int setup(void **state)
     g_fx[FX_WEIGHTS] = make_dense(FXD_KIND_WEIGHTS, 6, 0, FXD_SITING_CENTER);
     g_fx[FX_MESH] = make_mesh();
     g_fx[FX_GRAY] = make_dense(FXD_KIND_COORD, 5, FXD_EFMT_COORD_U16, FXD_SITING_NONE);
-    g_env_ok = tr_env_setup(&g_env, "fxd_test_badinput") == 0 && g_env.bin != NULL;
+    g_env_ok = tr_suite_setup("fxd_test_badinput") == 0 && tr_suite.bin != NULL;
     return 0;
 }
 
 static int teardown(void **state)
 {
     int f;
-    (void)state;
     for (f = 0; f < FX_COUNT; f++)
         free(g_fx[f].b);
     free(g_y4m);
-    tr_env_teardown(&g_env);
-    return 0;
+    return tr_suite_teardown(state);
 }
 
 int main(void)

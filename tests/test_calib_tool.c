@@ -42,9 +42,7 @@
 
 #define ASSERT_NEAR_TOOL(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
 
-static tr_env g_env;
-#define g_dir (g_env.dir)
-#define g_bin (g_env.bin)
+#define g_dir (tr_suite.dir)
 
 /* ---- Files and processes (tests/common/run.c) ------------------------------ */
 
@@ -68,15 +66,8 @@ static int err_has(const char *s)
     return file_has(P("stderr.txt"), s);
 }
 
-static int run_tool(const char *out, const char *tool, ...)
-{
-    va_list ap;
-    int rc;
-    va_start(ap, tool);
-    rc = tr_run_tool_v(&g_env, NULL, out, tool, ap);
-    va_end(ap);
-    return rc;
-}
+/* A tool of $FXD_BIN, stdin from /dev/null, stdout to `out`. */
+#define run_tool(...) tr_run(NULL, __VA_ARGS__)
 
 /* Entries of g_dir with ".tmp." in their names (atomic-write leftovers). */
 static int count_tmp(void)
@@ -87,23 +78,8 @@ static int count_tmp(void)
 static int group_setup(void **state)
 {
     (void)state;
-    return tr_env_setup(&g_env, "fxd-test-calib");
+    return tr_suite_setup("fxd-test-calib");
 }
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    tr_env_teardown(&g_env);
-    return 0;
-}
-
-#define NEED_BIN()                                                          \
-    do {                                                                    \
-        if (g_bin == NULL || g_bin[0] == '\0') {                            \
-            fprintf(stderr, "FXD_BIN not set: run through 'make check'\n"); \
-            skip();                                                         \
-        }                                                                   \
-    } while (0)
 
 /* ---- Synthetic inputs -------------------------------------------------------- */
 
@@ -169,7 +145,7 @@ static void test_help_and_usage(void **state)
     static const char *const subs[] = { "solve", "intersect", "plane" };
     unsigned i;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     for (i = 0; i < 3; i++) {
         assert_int_equal(run_tool(P("help.txt"), "fxd-calib", subs[i], "--help", NULL), 0);
         assert_true(file_has(P("help.txt"), "EXIT CODES"));
@@ -213,7 +189,7 @@ static void test_two_photos(void **state)
     size_t len;
     int k;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     write_two_photos();
     assert_int_equal(run_tool(NULL, "fxd-calib", P("p1.csv"), P("p2.csv"), "--focal", "7.5mm", "--size",
                               "6000x4000", "--coeffs-out", P("a.coeffs"), "--coeffs-out", P("b.coeffs"), NULL),
@@ -272,7 +248,7 @@ static void test_intersect_tool(void **state)
     char *out, *line;
     unsigned n = 0;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     write_two_photos();
     assert_int_equal(run_tool(NULL, "fxd-calib", P("p1.csv"), P("p2.csv"), "--focal", "7.5mm", "--size",
                               "6000x4000", "--coeffs-out", P("a.coeffs"), "--coeffs-out", P("b.coeffs"), "-q",
@@ -365,7 +341,7 @@ static void test_lens_out(void **state)
     uint8_t *ma = NULL, *mb = NULL;
     size_t la, lb;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     cs_field(&rng, g_X);
     cs_stations(g_cam, 7.5, 1000);
     assert_int_equal(fxd_lens_init_intrinsics(&Lt, FXD_PROJ_ORTHOGRAPHIC, 6000, 4000, 7.5 / PITCH, 7.5 / PITCH,
@@ -452,7 +428,7 @@ static void test_lens_out_tangent(void **state)
     model_view mv;
     double worst = 0;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     cs_field(&rng, g_X);
     cs_stations(g_cam, 7.5, 1000);
     cs_distort(&g_cam[0], 1);
@@ -531,7 +507,7 @@ static void test_plane_tool(void **state)
     const char *p;
     double d, phi, omega;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     write_facade("facade.csv", &lens);
     assert_int_equal(run_tool(NULL, "fxd-calib", "plane", P("facade.csv"), "--focal", "7.5mm", "--size",
                               "1200x800", "--scale", "1:200", "--pixel", "0.5", "-o", P("facade.fxdmap"), NULL), 0);
@@ -606,7 +582,7 @@ static void test_input_errors(void **state)
     FILE *fp;
     int i;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     write_two_photos();
     /* a line that does not parse */
     fp = fopen(P("bad.csv"), "w");
@@ -679,7 +655,7 @@ static void test_output_errors(void **state)
 {
     char *before, *after;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     write_two_photos();
     /* no such directory: exit 5, nothing left behind */
     assert_int_equal(run_tool(NULL, "fxd-calib", P("p1.csv"), "--focal", "7.5", "-q", "--coeffs-out",
@@ -718,5 +694,5 @@ int main(void)
         cmocka_unit_test(test_input_errors),
         cmocka_unit_test(test_output_errors),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tr_suite_teardown);
 }

@@ -59,14 +59,13 @@
 #define PATH_LEN 1024
 #define MAX_ARGS 64
 
-static tr_env g_env;   /* test directory, FXD_BIN, FXD_RUNNER */
 static char g_plug[600];
 static int g_slow = 1; /* tr_slowdown(): 10 under a runner */
 static char g_skip[PATH_LEN + 128];   /* non-empty: why every test is skipped */
 
 static const char *P(const char *name)
 {
-    return tr_path(g_env.dir, name);
+    return tr_p(name);
 }
 
 static uint8_t *slurp(const char *path, size_t *len)
@@ -138,7 +137,7 @@ static int run_tool(const char *tool, ...)
     va_list ap;
     pid_t pid;
     va_start(ap, tool);
-    pid = tr_spawn_tool_v(&g_env, NULL, NULL, NULL, tool, ap);
+    pid = tr_spawn_tool_v(&tr_suite, NULL, NULL, NULL, tool, ap);
     va_end(ap);
     return wait_status(pid);
 }
@@ -158,7 +157,7 @@ static pid_t spawn_cam_v(const char *in, va_list ap)
     argv[n++] = "-c";
     argv[n++] = "mount --bind \"$0\" " FXD_V4L2_PLUGIN_DIR " && exec \"$@\"";
     argv[n++] = g_plug;
-    n = tr_tool_argv(&g_env, argv, n, path, "fxd-cam");
+    n = tr_tool_argv(&tr_suite, argv, n, path, "fxd-cam");
     while ((a = va_arg(ap, const char *)) != NULL && n < MAX_ARGS + 22)
         argv[n++] = a;
     argv[n] = NULL;
@@ -498,7 +497,7 @@ static void test_not_a_device(void **state)
     assert_true(file_has(P("stdout.txt"), "EXIT CODES"));
     assert_true(file_has(P("stdout.txt"), "8  capture device stalled"));
     assert_int_equal(RUN_CAM("-m", P("m.fxdmap"), "-d", P("src.y4m"), "-o", P("o9.y4m")), 3);
-    if (g_env.nrunner == 0) {
+    if (tr_suite.nrunner == 0) {
         assert_true(err_has("not a V4L2 device"));
     } else {
         /* The file is no fake device, so libv4l2 passes VIDIOC_QUERYCAP to
@@ -507,7 +506,7 @@ static void test_not_a_device(void **state)
         print_message("test_not_a_device: under FXD_RUNNER=%s VIDIOC_QUERYCAP on a regular "
                       "file fails with qemu-user's ENOSYS, not the kernel's ENOTTY: checking "
                       "exit 3 and that errno's message instead of 'not a V4L2 device'\n",
-                      g_env.runner[0]);
+                      tr_suite.runner[0]);
         assert_true(err_has("cannot open: Function not implemented"));
     }
     assert_int_equal(RUN_CAM("-m", P("m.fxdmap"), "-d", P("missing"), "-o", P("o9.y4m")), 3);
@@ -1147,11 +1146,11 @@ static int setup(void **state)
     char *s;
     (void)state;
 
-    if (tr_env_setup(&g_env, "fxd_test_cam") != 0)
+    if (tr_suite_setup("fxd_test_cam") != 0)
         return -1;
-    if (g_env.bin == NULL)
-        g_env.bin = "build/bin";
-    g_slow = tr_slowdown(&g_env);
+    if (tr_suite.bin == NULL)
+        tr_suite.bin = "build/bin";
+    g_slow = tr_slowdown(&tr_suite);
     if (geteuid() != 0) {
         snprintf(g_skip, sizeof g_skip, "needs root: the fake device's libv4l2 plugin is "
                  "bind-mounted over %s in a private mount namespace (unshare -m)",
@@ -1166,12 +1165,12 @@ static int setup(void **state)
     if (fb != NULL)
         snprintf(fake, sizeof fake, "%.800s", fb);
     else
-        snprintf(fake, sizeof fake, "%.800s/../tests/v4l2fake/fake_capture.so", g_env.bin);
+        snprintf(fake, sizeof fake, "%.800s/../tests/v4l2fake/fake_capture.so", tr_suite.bin);
     if (access(fake, R_OK) != 0) {
         snprintf(g_skip, sizeof g_skip, "the fake capture plugin %s was not built", fake);
         goto skipped;
     }
-    snprintf(g_plug, sizeof g_plug, "%s/plugins", g_env.dir);
+    snprintf(g_plug, sizeof g_plug, "%s/plugins", tr_suite.dir);
     if (mkdir(g_plug, 0755) != 0)
         return -1;
     snprintf(dst, sizeof dst, "%s/fake_capture.so", g_plug);
@@ -1239,8 +1238,8 @@ static int setup(void **state)
         run_tool("fxd-apply", "-m", P("p10t5.fxdmap"), "-i", P("src.y4m"), "-o",
                  P("refp10t5.y4m"), (char *)NULL) != 0) {
         fprintf(stderr, "test_cam: fixture commands failed (FXD_BIN=%s%s%s); the last one "
-                "said:\n", g_env.bin, g_env.nrunner > 0 ? ", FXD_RUNNER=" : "",
-                g_env.nrunner > 0 ? g_env.runner[0] : "");
+                "said:\n", tr_suite.bin, tr_suite.nrunner > 0 ? ", FXD_RUNNER=" : "",
+                tr_suite.nrunner > 0 ? tr_suite.runner[0] : "");
         fputs((s = tr_slurp(P("stderr.txt"), NULL)) != NULL ? s : "(nothing)\n", stderr);
         free(s);
         return -1;
@@ -1249,13 +1248,6 @@ static int setup(void **state)
 skipped:
     printf("test_cam: SKIPPED: %s\n", g_skip);
     fflush(stdout);
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    tr_env_teardown(&g_env);
     return 0;
 }
 
@@ -1280,5 +1272,5 @@ int main(void)
         cmocka_unit_test(test_ptz_fifo),
         cmocka_unit_test(test_ptz_stdin),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tr_suite_teardown);
 }

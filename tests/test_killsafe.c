@@ -62,9 +62,7 @@
 #define CLIP_FRAMES "6"
 #define CLIP_NFRAMES 6u
 
-static tr_env g_env;
-#define g_dir (g_env.dir)
-#define g_bin (g_env.bin)
+#define g_dir (tr_suite.dir)
 static uint64_t g_rng;
 static unsigned g_rounds;
 
@@ -103,25 +101,9 @@ static void sleep_us(uint64_t us)
         ;
 }
 
-static pid_t spawn_tool(const char *in, const char *out, const char *tool, ...)
-{
-    va_list ap;
-    pid_t pid;
-    va_start(ap, tool);
-    pid = tr_spawn_tool_v(&g_env, in, out, NULL, tool, ap);
-    va_end(ap);
-    return pid;
-}
-
-static int run_tool(const char *in, const char *out, const char *tool, ...)
-{
-    va_list ap;
-    int rc;
-    va_start(ap, tool);
-    rc = tr_run_tool_v(&g_env, in, out, tool, ap);
-    va_end(ap);
-    return rc;
-}
+/* A tool of $FXD_BIN, started or run to its end (stderr to stderr.txt). */
+#define spawn_tool(in, out, ...) tr_start(in, out, NULL, __VA_ARGS__)
+#define run_tool tr_run
 
 static void spit(const char *path, const void *data, size_t len)
 {
@@ -255,7 +237,7 @@ static int group_setup(void **state)
         g_rounds = 1;
     fprintf(stderr, "test_killsafe: seed %lu (FXD_KILLSAFE_SEED), %u rounds per writer "
             "(FXD_KILLSAFE_ROUNDS)\n", seed, g_rounds);
-    if (tr_env_setup(&g_env, "fxd-test-killsafe") != 0)
+    if (tr_suite_setup("fxd-test-killsafe") != 0)
         return -1;
     for (k = 0; k < W_COUNT; k++) {
         if (snprintf(g_wdir[k], sizeof g_wdir[k], "%s/%s", g_dir, g_w[k].subdir) >=
@@ -271,22 +253,12 @@ static int group_setup(void **state)
 static int group_teardown(void **state)
 {
     int k;
-    (void)state;
     for (k = 0; k < W_COUNT; k++) {
         free(g_w[k].old_file.data);
         free(g_w[k].new_file.data);
     }
-    tr_env_teardown(&g_env);
-    return 0;
+    return tr_suite_teardown(state);
 }
-
-#define NEED_BIN()                                                          \
-    do {                                                                    \
-        if (g_bin == NULL || g_bin[0] == '\0') {                            \
-            fprintf(stderr, "FXD_BIN not set: run through 'make check'\n"); \
-            skip();                                                         \
-        }                                                                   \
-    } while (0)
 
 /* The inputs, the old and the new output of every writer, and its
  * typical run time. Runs first; the other tests need it. */
@@ -294,7 +266,7 @@ static void test_references(void **state)
 {
     int k, i;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--src", SRC, "--fov", "180",
                               "-o", P("fisheye.ppm"), (const char *)NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--src", SRC, "--fov", "180",
@@ -394,21 +366,21 @@ static void kill_rounds(int k)
 static void test_kill_map(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     kill_rounds(W_MAP);
 }
 
 static void test_kill_image(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     kill_rounds(W_IMAGE);
 }
 
 static void test_kill_stream(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     kill_rounds(W_STREAM);
 }
 
@@ -466,7 +438,7 @@ static void test_stream_cut(void **state)
     char fifo[TR_PATH_LEN];   /* not a rotating tr_path buffer: used every round */
     unsigned round;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_non_null(g_w[W_STREAM].new_file.data);   /* test_references ran */
     load(&clip, P("clip.y4m"));
     ref = g_w[W_STREAM].new_file;

@@ -760,28 +760,19 @@ static void test_case_a(void **state)
 
 /* ---- fxd-map ------------------------------------------------------------------- */
 
-static tr_env g_env;
-
-static int run_tool(const char *out, const char *tool, ...)
-{
-    va_list ap;
-    int rc;
-    va_start(ap, tool);
-    rc = tr_run_tool_v(&g_env, NULL, out, tool, ap);
-    va_end(ap);
-    return rc;
-}
+/* A tool of $FXD_BIN, stdin from /dev/null, stdout to `out`. */
+#define run_tool(...) tr_run(NULL, __VA_ARGS__)
 
 static void test_tool(void **state)
 {
-    const char *d = g_env.dir;
+    const char *d = tr_suite.dir;
     char a[TR_PATH_LEN], b[TR_PATH_LEN], c[TR_PATH_LEN], info[TR_PATH_LEN], err[TR_PATH_LEN];
     char x[TR_PATH_LEN], bad[TR_PATH_LEN], missing[TR_PATH_LEN];
     uint8_t *buf;
     size_t len;
     fxd_map m;
     (void)state;
-    if (g_env.bin == NULL)
+    if (tr_suite.bin == NULL)
         skip();
     snprintf(a, sizeof a, "%s/a.fxdmap", d);
     snprintf(b, sizeof b, "%s/b.fxdmap", d);
@@ -854,10 +845,10 @@ static void test_tool_no_422_plan(void **state)
     const char *m = paths[0], *x = paths[1], *err = paths[2], *help = paths[3];
     unsigned i;
     (void)state;
-    if (g_env.bin == NULL)
+    if (tr_suite.bin == NULL)
         skip();
     for (i = 0; i < 4; i++)
-        snprintf(paths[i], TR_PATH_LEN, "%s/%s", g_env.dir, names[i]);
+        snprintf(paths[i], TR_PATH_LEN, "%s/%s", tr_suite.dir, names[i]);
     assert_int_equal(run_tool(NULL, "fxd-map", "gen", "-o", x, "--src", "64x48", "--out",
                               "32x16", "--chroma", "422", "--tile-plan", "16x8", NULL),
                      1);
@@ -882,7 +873,7 @@ static void test_tool_no_422_plan(void **state)
     assert_int_equal(run_tool(NULL, "fxd-map", "tiles", m, "--tile-plan", "16x8", "-o", m, NULL),
                      1);
     assert_int_equal(run_tool(NULL, "fxd-map", "info", m, NULL), 0);
-    assert_int_equal(tr_count_entries(g_env.dir, 0), 0);
+    assert_int_equal(tr_count_entries(tr_suite.dir, 0), 0);
 
     assert_int_equal(run_tool(help, "fxd-map", "tiles", "--help", NULL), 0);
     assert_true(tr_file_has(help, "4:2:2 map (fxd-map gen --chroma 422) has no tile plans yet"));
@@ -893,14 +884,7 @@ static void test_tool_no_422_plan(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    return tr_env_setup(&g_env, "fxd-test-tiles");
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    tr_env_teardown(&g_env);
-    return 0;
+    return tr_suite_setup("fxd-test-tiles");
 }
 
 int main(void)
@@ -917,5 +901,5 @@ int main(void)
         cmocka_unit_test(test_tool),
         cmocka_unit_test(test_tool_no_422_plan),
     };
-    return cmocka_run_group_tests_name("tiles", tests, group_setup, group_teardown);
+    return cmocka_run_group_tests_name("tiles", tests, group_setup, tr_suite_teardown);
 }

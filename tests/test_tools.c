@@ -43,9 +43,7 @@
 
 #define PATH_LEN TR_PATH_LEN  /* a file in the test directory */
 
-static tr_env g_env;
-#define g_dir (g_env.dir)
-#define g_bin (g_env.bin)
+#define g_dir (tr_suite.dir)
 
 /* ---- Files and processes (tests/common/run.c) ------------------------------ */
 
@@ -99,15 +97,7 @@ static int file_has(const char *path, const char *s)
 /* Run tool with arguments (NULL-terminated). stdin from `in` (NULL:
  * /dev/null), stdout to `out` (NULL: stdout.txt), stderr to stderr.txt.
  * Returns the exit status, or 128 + signal. */
-static int run_tool(const char *in, const char *out, const char *tool, ...)
-{
-    va_list ap;
-    int rc;
-    va_start(ap, tool);
-    rc = tr_run_tool_v(&g_env, in, out, tool, ap);
-    va_end(ap);
-    return rc;
-}
+#define run_tool tr_run
 
 /* Entries of directory `dir` whose names contain ".tmp." (atomic-write
  * leftovers), plus, with `all`, every entry. */
@@ -142,7 +132,7 @@ static int run_piped(const char *in, const char *out, const char *tool, ...)
     argv[n++] = "-c";
     argv[n++] = "cat \"$0\" | \"$@\"";
     argv[n++] = in;
-    n = tr_tool_argv(&g_env, argv, n, toolpath, tool);
+    n = tr_tool_argv(&tr_suite, argv, n, toolpath, tool);
     va_start(ap, tool);
     while ((x = va_arg(ap, const char *)) != NULL && n < TR_MAX_ARGS + 22)
         argv[n++] = x;
@@ -280,23 +270,8 @@ static void check_stream_remap(const char *map_path, const char *in_path, const 
 static int group_setup(void **state)
 {
     (void)state;
-    return tr_env_setup(&g_env, "fxd-test-tools");
+    return tr_suite_setup("fxd-test-tools");
 }
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    tr_env_teardown(&g_env);
-    return 0;
-}
-
-#define NEED_BIN()                                                          \
-    do {                                                                    \
-        if (g_bin == NULL || g_bin[0] == '\0') {                            \
-            fprintf(stderr, "FXD_BIN not set: run through 'make check'\n"); \
-            skip();                                                         \
-        }                                                                   \
-    } while (0)
 
 /* ---- Tests ---------------------------------------------------------------- */
 
@@ -305,7 +280,7 @@ static void test_help_and_usage(void **state)
     static const char *const subs[] = { "gen", "info", "render" };
     unsigned i;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     for (i = 0; i < 3; i++) {
         assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-map", subs[i], "--help", NULL), 0);
         assert_true(file_has(P("help.txt"), "EXIT CODES"));
@@ -345,7 +320,7 @@ static void test_gen_info(void **state)
 {
     loaded_map m;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("gi.fxdmap"), "--src",
                               "96x64", "--fov", "185", "--out", "48x32", "--hfov", "100",
                               "--chroma", "jpeg", NULL), 0);
@@ -415,7 +390,7 @@ static void test_render_dewarp_image(void **state)
     uint8_t *a, *b;
     size_t la, lb;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("f.ppm"), "--src",
                               "96x64", "--ss", "2", NULL), 0);
     assert_int_equal(fxd_image_load(P("f.ppm"), &img), FXD_OK);
@@ -492,7 +467,7 @@ static void test_y4m_jpeg(void **state)
     uint8_t *a, *b;
     size_t la, lb;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     one_siting("jpeg", "jpeg", FXD_Y4M_420JPEG);
     /* the pipe path: stdin to stdout, same bytes */
     assert_int_equal(run_tool(P("s_jpeg.y4m"), P("s_jpeg_pipe.y4m"), "fxd-apply", "-m",
@@ -510,21 +485,21 @@ static void test_y4m_jpeg(void **state)
 static void test_y4m_mpeg2(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     one_siting("mpeg2", "mpeg2", FXD_Y4M_420MPEG2);
 }
 
 static void test_y4m_paldv(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     one_siting("paldv", "paldv", FXD_Y4M_420PALDV);
 }
 
 static void test_y4m_mono(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     one_siting("mono", "none", FXD_Y4M_MONO);
 }
 
@@ -542,7 +517,7 @@ static void test_mono_default_fill(void **state)
     uint8_t *in, *out, *r0, *r16;
     size_t i, nofill = 0;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     /* a 150-degree view of a 120-degree lens: the corners have no source */
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("mf.fxdmap"), "--src",
                               "64x48", "--fov", "120", "--out", "40x30", "--hfov", "150", NULL),
@@ -615,7 +590,7 @@ static void test_mono_default_fill(void **state)
 static void test_siting_mismatch(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("mm_jpeg.fxdmap"), "--src",
                               "64x48", "--out", "32x24", "--chroma", "jpeg", NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("mm_none.fxdmap"), "--src",
@@ -647,7 +622,7 @@ static void test_siting_mismatch(void **state)
 static void test_size_mismatch(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("sz.fxdmap"), "--src",
                               "96x64", "--out", "32x24", "--chroma", "jpeg", NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("sz.ppm"), "--src",
@@ -673,7 +648,7 @@ static void test_truncated_stream(void **state)
     fxd_y4m_reader r;
     uint8_t *fb;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("tr.fxdmap"), "--src",
                               "64x48", "--out", "30x20", "--chroma", "jpeg", NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--y4m", P("tr.y4m"), "--frames",
@@ -737,7 +712,7 @@ static void test_unwritable_output(void **state)
 {
     char sub[PATH_LEN];
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     snprintf(sub, sizeof sub, "%s/w", g_dir);
     assert_int_equal(mkdir(sub, 0755), 0);
     assert_int_equal(mkdir(P("w/adir"), 0755), 0);
@@ -779,7 +754,7 @@ static void test_corrupt_map(void **state)
     uint8_t *m;
     size_t len;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("cm.fxdmap"), "--src",
                               "64x48", "--out", "32x24", NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("cm.ppm"), "--src",
@@ -865,7 +840,7 @@ static void test_threads_image(void **state)
     char first[PATH_LEN];
     unsigned i;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("th.ppm"), "--src",
                               "96x64", "--ss", "1", NULL), 0);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "--gray", "-o", P("th.pgm"),
@@ -932,7 +907,7 @@ static void one_thread_stream(const char *tag, const char *map_chroma, const cha
 static void test_threads_stream(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     /* odd luma heights: chroma rows ceil(y0/2).. must still tile the plane */
     one_thread_stream("jpeg", "jpeg", "65x49", "33x25", FXD_Y4M_420JPEG);
     one_thread_stream("mpeg2", "mpeg2", "66x50", "35x7", FXD_Y4M_420MPEG2);
@@ -1043,7 +1018,7 @@ static void test_bands_pool(void **state)
 static void test_bench_smoke(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-bench", "--help", NULL), 0);
     assert_true(file_has(P("help.txt"), "--callgrind"));
     assert_true(file_has(P("help.txt"), "EXIT CODES"));
@@ -1067,7 +1042,7 @@ static void test_mesh_and_emit_c(void **state)
 {
     loaded_map m;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-map", "emit-c", "--help", NULL), 0);
     assert_true(file_has(P("help.txt"), "EXIT CODES"));
     assert_true(file_has(P("help.txt"), "Example"));
@@ -1237,7 +1212,7 @@ static void test_lens_write_roundtrip(void **state)
     uint8_t *txt;
     size_t len;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
 
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "lens", "write", "-o", P("kb.fxdlens"),
                               KB_LENS, "--provenance", "calibrated test rig, RMS 0.2 px",
@@ -1335,7 +1310,7 @@ static void test_lens_write_roundtrip(void **state)
 static void test_lens_errors(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     /* a bad lens file: exit 3 and FILE:LINE: message, from every subcommand */
     spit_str(P("bad.fxdlens"), "fxdlens: 1\nprovenance: nominal\nprojection: equidistant\n"
                                "image_size: 640x480\nfocal: 300\nfov: 180 deg\nfov: 190 deg\n");
@@ -1431,7 +1406,7 @@ static void test_lens_import(void **state)
         "   data: [ 0.02, -0.006, 0.001, -0.0001 ]\n";
     loaded_map m;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     spit_str(P("calib.yml"), yml);
     /* 4 coefficients fit both models: the file does not say which */
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "lens", "import", P("calib.yml"), "-o",
@@ -1487,7 +1462,7 @@ static void test_views(void **state)
 {
     loaded_map m;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     /* perspective, panned, tilted and rolled on a wall */
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("ptz.fxdmap"), "--src",
                               "96x96", "--fov", "200", "--out", "48x32", "--hfov", "80", "--pan",
@@ -1589,7 +1564,7 @@ static void test_quad_dual_fit(void **state)
 {
     loaded_map m;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("qc.ppm"), "--src",
                               "128x128", "--fov", "200", "--mount", "ceiling", "--ss", "1", NULL),
                      0);
@@ -1717,7 +1692,7 @@ static void test_detect_preview(void **state)
     uint8_t *txt;
     size_t len, i, diff = 0;
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     /* a 190-degree lens whose circle (radius 90) sits off-centre in the frame */
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("circ.ppm"), "--src",
                               "256x200", "--fov", "190", "--radius", "90", "--center",
@@ -1883,7 +1858,7 @@ static void help_flags_have_examples(const char *sub1, const char *sub2)
 static void test_lens_view_help(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     help_flags_have_examples("gen", NULL);
     help_flags_have_examples("render", NULL);
     help_flags_have_examples("emit-c", NULL);
@@ -1948,7 +1923,7 @@ static void test_packed422_apply(void **state)
     uint32_t x = 12345u;
     fxd_fill fill = {{200, 30, 220, 0}};
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_non_null(raw);
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("p422.fxdmap"), "--src",
                               "61x40", "--fov", "185", "--out", "47x30", "--hfov", "100",
@@ -2017,7 +1992,7 @@ static void test_packed422_apply(void **state)
 static void test_positional_input(void **state)
 {
     (void)state;
-    NEED_BIN();
+    TR_NEED_BIN();
     assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("pi.ppm"), "--src",
                               "64x48", "--ss", "1", "--y4m", P("pi.y4m"), "--frames", "3",
                               "--chroma", "mpeg2", NULL), 0);
@@ -2109,5 +2084,5 @@ int main(void)
         cmocka_unit_test(test_packed422_apply),
         cmocka_unit_test(test_positional_input),
     };
-    return cmocka_run_group_tests_name("tools", tests, group_setup, group_teardown);
+    return cmocka_run_group_tests_name("tools", tests, group_setup, tr_suite_teardown);
 }

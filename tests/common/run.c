@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -195,6 +196,53 @@ int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *
                   va_list ap)
 {
     return tr_wait(tr_spawn_tool_v(e, in, out, NULL, tool, ap), 0);
+}
+
+tr_env tr_suite;
+
+int tr_suite_setup(const char *prefix)
+{
+    return tr_env_setup(&tr_suite, prefix);
+}
+
+int tr_suite_teardown(void **state)
+{
+    (void)state;
+    tr_env_teardown(&tr_suite);
+    return 0;
+}
+
+int tr_have_bin(void)
+{
+    if (tr_suite.bin != NULL && tr_suite.bin[0] != '\0')
+        return 1;
+    fprintf(stderr, "FXD_BIN not set: run through 'make check'\n");
+    return 0;
+}
+
+const char *tr_p(const char *name)
+{
+    return tr_path(tr_suite.dir, name);
+}
+
+int tr_run(const char *in, const char *out, const char *tool, ...)
+{
+    va_list ap;
+    int rc;
+    va_start(ap, tool);
+    rc = tr_run_tool_v(&tr_suite, in, out, tool, ap);
+    va_end(ap);
+    return rc;
+}
+
+pid_t tr_start(const char *in, const char *out, const char *err, const char *tool, ...)
+{
+    va_list ap;
+    pid_t pid;
+    va_start(ap, tool);
+    pid = tr_spawn_tool_v(&tr_suite, in, out, err, tool, ap);
+    va_end(ap);
+    return pid;
 }
 
 char *tr_slurp(const char *path, size_t *len)

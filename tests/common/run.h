@@ -64,6 +64,32 @@ int tr_run_tool_v(const tr_env *e, const char *in, const char *out, const char *
 pid_t tr_spawn_tool_v(const tr_env *e, const char *in, const char *out, const char *err,
                       const char *tool, va_list ap);
 
+/* ---- The suite's environment -------------------------------------------------
+ * A suite that runs the tools keeps its one tr_env here: its group setup
+ * calls tr_suite_setup, its group teardown is (or calls) tr_suite_teardown,
+ * and the helpers below need no env argument. */
+extern tr_env tr_suite;
+
+/* tr_env_setup(&tr_suite, prefix): 0, or -1 with a message. */
+int tr_suite_setup(const char *prefix);
+/* A cmocka group teardown: tr_env_teardown(&tr_suite); 0. */
+int tr_suite_teardown(void **state);
+/* 1 when $FXD_BIN is set; else 0, saying so on stderr. */
+int tr_have_bin(void);
+/* Skips the running test (cmocka's skip(), so include cmocka.h first)
+ * when $FXD_BIN is not set: the suite runs through 'make check'. */
+#define TR_NEED_BIN()            \
+    do {                         \
+        if (!tr_have_bin())      \
+            skip();              \
+    } while (0)
+/* "dir/name" in the suite's test directory (tr_path). */
+const char *tr_p(const char *name);
+/* tr_run_tool_v and tr_spawn_tool_v on tr_suite, the tool's arguments
+ * after `tool`, NULL-terminated. */
+int tr_run(const char *in, const char *out, const char *tool, ...);
+pid_t tr_start(const char *in, const char *out, const char *err, const char *tool, ...);
+
 /* Whole file, NUL-terminated (the NUL not counted in *len); NULL on failure. */
 char *tr_slurp(const char *path, size_t *len);
 /* 1 when the file contains `s`; else 0, telling stderr what it held. */

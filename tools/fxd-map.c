@@ -28,51 +28,6 @@
 #include "common/tool.h"
 #include "map/map.h"
 
-static const char help_main[] =
-    "Usage: fxd-map [gen] -o MAP --src WxH --out WxH [options]   build a map\n"
-    "       fxd-map [gen] -o MAP --lens FILE --out WxH [options] the same, from a lens file\n"
-    "       fxd-map info MAP                                     inspect a map\n"
-    "       fxd-map emit-c NAME MAP -o OUT.c                     a map as C source\n"
-    "       fxd-map tiles MAP --tile-plan WxH -o OUT             add a tile plan\n"
-    "       fxd-map render -o IMAGE | --y4m FILE --src WxH [...]  synthetic fisheye input\n"
-    "       fxd-map lens write -o LENS [lens flags]              a lens file from flags\n"
-    "       fxd-map lens import CALIB.yml -o LENS [...]          a lens file from OpenCV\n"
-    "       fxd-map lens info LENS                               inspect a lens file\n"
-    "       fxd-map detect IMAGE -o LENS [...]                   a lens file from a frame\n"
-    "       fxd-map preview -o IMAGE --out WxH [...]             where a view looks\n"
-    "\n"
-    "Run 'fxd-map gen --help', 'fxd-map info --help', 'fxd-map emit-c --help',\n"
-    "'fxd-map tiles --help',\n"
-    "'fxd-map render --help', 'fxd-map lens --help', 'fxd-map detect --help' or\n"
-    "'fxd-map preview --help' for the flags of each subcommand. Without a\n"
-    "subcommand name, 'gen' is meant.\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map -o view.fxdmap --src 1920x1920 --fov 180 --out 1280x720 --hfov 90\n"
-    "  fxd-map -o mesh.fxdmap --src 1920x1920 --out 1920x1080 --hfov 120 --kind mesh\n"
-    "  fxd-map lens import calib.yml -o cam.fxdlens\n"
-    "  fxd-map -o cam.fxdmap --lens cam.fxdlens --out 1280x720 --fit 0\n"
-    "  fxd-map detect frame.png -o cam.fxdlens --fov 190\n"
-    "  fxd-map preview -o where.png --lens cam.fxdlens --frame frame.png --out 1280x720 --quad\n"
-    "\n";
-
-static const char help_lens[] =
-    "Usage: fxd-map lens write -o LENS [lens flags] [--provenance \"KIND text\"]\n"
-    "       fxd-map lens import CALIB.yml|CALIB.json -o LENS [--fisheye|--pinhole]\n"
-    "                           [--src WxH] [--fov DEG|fit]\n"
-    "       fxd-map lens info LENS\n"
-    "\n"
-    "Lens description files (docs/lens.md): the one way every tool names a\n"
-    "lens (--lens FILE). Run 'fxd-map lens write --help', 'fxd-map lens import\n"
-    "--help' or 'fxd-map lens info --help' for the flags of each.\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map lens write -o cam.fxdlens --src 1920x1080 --focal 612 --fov 200 \\\n"
-    "          --provenance \"datasheet Acme F200, nominal figures\"\n"
-    "  fxd-map lens import calib.yml -o cam.fxdlens\n"
-    "  fxd-map lens info cam.fxdlens\n"
-    "\n";
-
 typedef struct subcommand {
     const char *name;
     int (*run)(int argc, char **argv, int first);
@@ -107,7 +62,7 @@ static int map_lens(int argc, char **argv, int first)
     if ((s = find_sub(lens_subs, sizeof lens_subs / sizeof lens_subs[0], sub)) != NULL)
         return s->run(argc, argv, first + 1);
     if (is_help(sub)) {
-        map_print_help(help_lens);
+        map_print_help(map_help_lens);
         return TOOL_EXIT_OK;
     }
     return tool_usage("unknown lens command '%s' (write, import or info)", sub);
@@ -125,14 +80,14 @@ int main(int argc, char **argv)
 
     tool_set_name("fxd-map", "fxd-map");
     if (argc < 2) {
-        fputs(help_main, stderr);
+        fputs(map_help_main, stderr);
         return TOOL_EXIT_USAGE;
     }
     sub = argv[1];
     if ((s = find_sub(subs, sizeof subs / sizeof subs[0], sub)) != NULL)
         return s->run(argc, argv, 2);
     if (is_help(sub)) {
-        fputs(help_main, stdout);
+        fputs(map_help_main, stdout);
         map_print_help(map_help_gen);
         return TOOL_EXIT_OK;
     }

@@ -55,10 +55,17 @@ const char tool_lens_help[] =
     "                       back inside the field is refused with the widest --fov it\n"
     "                       allows (e.g. --dist kannala-brandt:0.0254,-0.0067,0.0011,-0.00012)\n";
 
+/* The model flags given: bit k for flag TOOL_LF_SRC + k (tool_flag_once). */
+#define LA_BIT(id) (1u << ((id) - TOOL_LF_SRC))
 enum {
-    LA_SRC = 1u << 0, LA_PROJ = 1u << 1, LA_FOV = 1u << 2, LA_RADIUS = 1u << 3,
-    LA_FOCAL = 1u << 4, LA_FX = 1u << 5, LA_FY = 1u << 6, LA_SKEW = 1u << 7,
-    LA_CENTER = 1u << 8, LA_DIST = 1u << 9
+    LA_SRC = LA_BIT(TOOL_LF_SRC), LA_PROJ = LA_BIT(TOOL_LF_PROJ), LA_FOV = LA_BIT(TOOL_LF_FOV),
+    LA_RADIUS = LA_BIT(TOOL_LF_RADIUS), LA_FOCAL = LA_BIT(TOOL_LF_FOCAL),
+    LA_FX = LA_BIT(TOOL_LF_FX), LA_FY = LA_BIT(TOOL_LF_FY), LA_SKEW = LA_BIT(TOOL_LF_SKEW),
+    LA_CENTER = LA_BIT(TOOL_LF_CENTER), LA_DIST = LA_BIT(TOOL_LF_DIST)
+};
+static const char *const model_flag_names[] = {
+    "--src", "--proj", "--fov", "--radius", "--focal", "--fx", "--fy", "--skew", "--center",
+    "--dist"
 };
 
 const char *const tool_proj_names[] = {
@@ -140,14 +147,6 @@ static int parse_dist(tool_lens_args *la, const char *v)
 
 int tool_lens_flag(tool_lens_args *la, int id, const char *v)
 {
-    static const tool_flag_bit model_flags[] = {
-        { TOOL_LF_SRC, LA_SRC, "--src" }, { TOOL_LF_PROJ, LA_PROJ, "--proj" },
-        { TOOL_LF_FOV, LA_FOV, "--fov" }, { TOOL_LF_RADIUS, LA_RADIUS, "--radius" },
-        { TOOL_LF_FOCAL, LA_FOCAL, "--focal" }, { TOOL_LF_FX, LA_FX, "--fx" },
-        { TOOL_LF_FY, LA_FY, "--fy" }, { TOOL_LF_SKEW, LA_SKEW, "--skew" },
-        { TOOL_LF_CENTER, LA_CENTER, "--center" }, { TOOL_LF_DIST, LA_DIST, "--dist" }
-    };
-    const char *name;
     int rc;
 
     if (id == TOOL_LF_FRAME) { /* not a model flag: preview draws on it with --lens too */
@@ -162,12 +161,12 @@ int tool_lens_flag(tool_lens_args *la, int id, const char *v)
         la->file = v;
         return 0;
     }
-    rc = tool_flag_once(model_flags, sizeof model_flags / sizeof model_flags[0], id, &la->have,
-                        &name);
+    rc = tool_flag_once(id, TOOL_LF_SRC, model_flag_names,
+                        sizeof model_flag_names / sizeof model_flag_names[0], &la->have);
     if (rc != 0)
         return rc;
     if (la->model_flag == NULL)
-        la->model_flag = name;
+        la->model_flag = model_flag_names[id - TOOL_LF_SRC];
 
     switch (id) {
     case TOOL_LF_SRC:

@@ -183,6 +183,11 @@ int tool_args_next(tool_args *a, const tool_flag *flags, const char **value)
     return f->id;
 }
 
+const tool_flag tool_help_flags[] = {
+    TOOL_HELP_FLAG,
+    { NULL, 0, 0, 0 }
+};
+
 int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit_code)
 {
     tool_args a;
@@ -197,10 +202,14 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
             *exit_code = TOOL_EXIT_USAGE;
             return 0;
         }
-        if (id == c->help_id) {
+        if (id == TOOL_F_HELP) {
             c->help(c->help_text);
             *exit_code = TOOL_EXIT_OK;
             return 0;
+        }
+        if (id == TOOL_F_OUTPUT && c->output != NULL) {
+            *c->output = v;
+            continue;
         }
         rc = -1;
         for (g = 0; rc < 0 && g < TOOL_CMD_GROUPS && c->group[g].fn != NULL; g++)
@@ -214,22 +223,30 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
             return 0;
         }
     }
+    for (g = 0; g < TOOL_CMD_GROUPS && c->group[g].fn != NULL; g++) {
+        const tool_input_arg *in = c->group[g].ctx;
+        if (c->group[g].fn == tool_input_group && in->path == NULL && in->need != NULL) {
+            *exit_code = tool_usage("%s", in->need);
+            return 0;
+        }
+    }
+    if (c->need_output != NULL && *c->output == NULL) {
+        *exit_code = tool_usage("%s", c->need_output);
+        return 0;
+    }
     *exit_code = TOOL_EXIT_OK;
     return 1;
 }
 
-int tool_flag_once(const tool_flag_bit *t, size_t n, int id, unsigned *have, const char **name)
+int tool_flag_once(int id, int first, const char *const *names, unsigned n, unsigned *have)
 {
-    size_t k;
-    for (k = 0; k < n && t[k].id != id; k++)
-        ;
-    if (k == n)
+    unsigned bit;
+    if (id < first || id - first >= (int)n)
         return -1;
-    if (*have & t[k].bit)
-        return tool_usage("%s given twice", t[k].name);
-    *have |= t[k].bit;
-    if (name != NULL)
-        *name = t[k].name;
+    bit = 1u << (id - first);
+    if (*have & bit)
+        return tool_usage("%s given twice", names[id - first]);
+    *have |= bit;
     return 0;
 }
 
@@ -468,6 +485,16 @@ int tool_parse_choice(const char *what, const char *s, const char *const *names)
     }
     tool_usage("%s: '%s' is not one of %s", what, s, list);
     return -1;
+}
+
+int tool_parse_unsigned(const char *what, const char *s, unsigned lo, unsigned hi,
+                        unsigned *out)
+{
+    unsigned long v;
+    int rc = tool_parse_uint(what, s, lo, hi, &v);
+    if (rc == 0)
+        *out = (unsigned)v;
+    return rc;
 }
 
 int tool_parse_index(const char *what, const char *s, const char *const *names, int *index)

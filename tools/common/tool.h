@@ -105,43 +105,50 @@ typedef struct tool_flag_group {
 
 #define TOOL_CMD_GROUPS 4
 
+/* The flags every command has, with ids between a tool's own (from 1) and
+ * the lens flags' (lensargs.h). */
+enum { TOOL_F_HELP = 900, TOOL_F_OUTPUT };
+#define TOOL_HELP_FLAG { "help", 'h', 0, TOOL_F_HELP }
+#define TOOL_OUTPUT_FLAG { "output", 'o', 1, TOOL_F_OUTPUT }
+
+/** The flag table of a command that has no flag but --help. */
+extern const tool_flag tool_help_flags[];
+
 typedef struct tool_cmd {
     const char *prog;       /* "fxd-map": the message prefix (tool_set_name) */
     const char *command;    /* "fxd-map gen": named in "Try '... --help'" */
-    const tool_flag *flags; /* every flag of the command, zero entry last */
-    int help_id;            /* the id of its --help flag */
+    const tool_flag *flags; /* every flag of the command (TOOL_HELP_FLAG, and
+                               TOOL_OUTPUT_FLAG with `output`), zero entry last */
     void (*help)(const char *text); /* prints the help text for --help */
     const char *help_text;
+    const char **output;    /* where -o's value goes (given again, the last), or NULL */
+    const char *need_output; /* the usage message when -o is required and missing, or NULL */
     tool_flag_group group[TOOL_CMD_GROUPS]; /* asked in order, the first that takes it */
 } tool_cmd;
 
 /**
- * The argument loop of every command: sets the tool's name, then hands each
- * flag and positional argument of argv[first..] to c->group in order.
- * Returns 1 when every argument was taken (the command goes on); else 0
- * with *exit_code the code to return now: 0 after printing the help, 1
- * for an unknown flag, a missing value, a positional argument no group
- * takes ("unexpected argument 'X'") or a flag no group takes, or a
+ * The argument loop of every command: sets the tool's name, then takes
+ * --help and -o, and hands every other flag and positional argument of
+ * argv[first..] to c->group in order. At the end, a required input
+ * (tool_input_group) or -o that is missing is a usage error, the input
+ * first. Returns 1 when the command goes on; else 0 with *exit_code the
+ * code to return now: 0 after printing the help, 1 for an unknown flag, a
+ * missing value, a positional argument no group takes ("unexpected
+ * argument 'X'"), a flag no group takes or a missing input or -o, or a
  * group's own code.
  */
 int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit_code);
 
-/** A flag that may be given once: its id, its bit in a mask of the flags
- *  given, its name for messages ("--pan"). */
-typedef struct tool_flag_bit {
-    int id;
-    unsigned bit;
-    const char *name;
-} tool_flag_bit;
-
-/** Marks flag `id` given in *have: -1 when it is not in t[n], 0 (and
- *  *name, unless NULL, its name), or after a usage message ("--pan given
- *  twice") 1. */
-int tool_flag_once(const tool_flag_bit *t, size_t n, int id, unsigned *have, const char **name);
+/** Flags that may be given once each, ids first .. first + n - 1, bits
+ *  0 .. n - 1 of *have, names[k] the name of flag first + k ("--pan"):
+ *  marks flag `id` given. -1 when it is none of them, 0, or after a usage
+ *  message ("--pan given twice") 1. */
+int tool_flag_once(int id, int first, const char *const *names, unsigned n, unsigned *have);
 
 /** The one input argument of a command (a map, a frame, a lens file). */
 typedef struct tool_input_arg {
     const char *what;   /* "map file": for "one map file at a time ('A' and 'B')" */
+    const char *need;   /* the usage message when it is required and missing, or NULL */
     const char *path;   /* the argument, or NULL */
 } tool_input_arg;
 
@@ -186,6 +193,10 @@ int tool_parse_fill(const char *what, const char *s, uint8_t v[4], unsigned *cou
 /** Index of `s` in the NULL-terminated `names`, or print a usage message
  *  listing them and return -1. */
 int tool_parse_choice(const char *what, const char *s, const char *const *names);
+
+/** tool_parse_uint into an unsigned (hi at most UINT_MAX). */
+int tool_parse_unsigned(const char *what, const char *s, unsigned lo, unsigned hi,
+                        unsigned *out);
 
 /** tool_parse_choice into *index: 0, or 1 after the usage message. */
 int tool_parse_index(const char *what, const char *s, const char *const *names, int *index);

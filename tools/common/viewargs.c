@@ -15,11 +15,20 @@
 #define PI 3.14159265358979323846
 #define RAD (PI / 180.0)
 
+/* The view flags given: bit k for flag TOOL_VF_VIEW + k (tool_flag_once). */
+#define VA_BIT(id) (1u << ((id) - TOOL_VF_VIEW))
 enum {
-    VA_TYPE = 1u << 0, VA_MOUNT = 1u << 1, VA_PAN = 1u << 2, VA_TILT = 1u << 3,
-    VA_ROLL = 1u << 4, VA_HFOV = 1u << 5, VA_VF = 1u << 6, VA_AZ = 1u << 7, VA_EL = 1u << 8,
-    VA_VMAP = 1u << 9, VA_LON = 1u << 10, VA_LAT = 1u << 11, VA_FIT = 1u << 12,
-    VA_CAP = 1u << 13, VA_QUAD = 1u << 14, VA_DUAL = 1u << 15
+    VA_TYPE = VA_BIT(TOOL_VF_VIEW), VA_MOUNT = VA_BIT(TOOL_VF_MOUNT), VA_PAN = VA_BIT(TOOL_VF_PAN),
+    VA_TILT = VA_BIT(TOOL_VF_TILT), VA_ROLL = VA_BIT(TOOL_VF_ROLL), VA_HFOV = VA_BIT(TOOL_VF_HFOV),
+    VA_VF = VA_BIT(TOOL_VF_VIEW_FOCAL), VA_AZ = VA_BIT(TOOL_VF_AZIMUTH),
+    VA_EL = VA_BIT(TOOL_VF_ELEVATION), VA_VMAP = VA_BIT(TOOL_VF_VMAP),
+    VA_LON = VA_BIT(TOOL_VF_LON), VA_LAT = VA_BIT(TOOL_VF_LAT), VA_FIT = VA_BIT(TOOL_VF_FIT),
+    VA_CAP = VA_BIT(TOOL_VF_FIT_CAP), VA_QUAD = VA_BIT(TOOL_VF_QUAD),
+    VA_DUAL = VA_BIT(TOOL_VF_DUAL)
+};
+static const char *const view_flag_names[] = {
+    "--view", "--mount", "--pan", "--tilt", "--roll", "--hfov", "--view-focal", "--azimuth",
+    "--elevation", "--vmap", "--lon", "--lat", "--fit", "--fit-cap", "--quad", "--dual"
 };
 
 const char *const tool_mount_names[] = { "wall", "ceiling", "floor", NULL };
@@ -38,22 +47,14 @@ void tool_view_args_init(tool_view_args *va)
 
 int tool_view_flag(tool_view_args *va, int id, const char *v)
 {
-    static const tool_flag_bit flags[] = {
-        { TOOL_VF_VIEW, VA_TYPE, "--view" }, { TOOL_VF_MOUNT, VA_MOUNT, "--mount" },
-        { TOOL_VF_PAN, VA_PAN, "--pan" }, { TOOL_VF_TILT, VA_TILT, "--tilt" },
-        { TOOL_VF_ROLL, VA_ROLL, "--roll" }, { TOOL_VF_HFOV, VA_HFOV, "--hfov" },
-        { TOOL_VF_VIEW_FOCAL, VA_VF, "--view-focal" }, { TOOL_VF_AZIMUTH, VA_AZ, "--azimuth" },
-        { TOOL_VF_ELEVATION, VA_EL, "--elevation" }, { TOOL_VF_VMAP, VA_VMAP, "--vmap" },
-        { TOOL_VF_LON, VA_LON, "--lon" }, { TOOL_VF_LAT, VA_LAT, "--lat" },
-        { TOOL_VF_FIT, VA_FIT, "--fit" }, { TOOL_VF_FIT_CAP, VA_CAP, "--fit-cap" },
-        { TOOL_VF_QUAD, VA_QUAD, "--quad" }, { TOOL_VF_DUAL, VA_DUAL, "--dual" }
-    };
     int c;
     if (id == TOOL_VF_OUT) { /* the size, not a view flag proper: given again, it wins */
         va->have_out = 1;
         return tool_parse_size("--out", v, &va->ow, &va->oh);
     }
-    if ((c = tool_flag_once(flags, sizeof flags / sizeof flags[0], id, &va->have, NULL)) != 0)
+    c = tool_flag_once(id, TOOL_VF_VIEW, view_flag_names,
+                       sizeof view_flag_names / sizeof view_flag_names[0], &va->have);
+    if (c != 0)
         return c;
     switch (id) {
     case TOOL_VF_VIEW:

@@ -14,7 +14,50 @@
 
 #include "../common/lensargs.h"
 #include "../common/tool.h"
+#include "../common/viewargs.h"
 #include "map.h"
+
+int map_write_made(const char *path, int st, char *text, size_t len, const char *what)
+{
+    int rc;
+    if (st != FXD_OK)
+        return tool_fail(TOOL_EXIT_INTERNAL, "cannot write %s: %s (status %d)", what,
+                         fxd_status_str(st), st);
+    rc = tool_write_file(path, text, len);
+    free(text);
+    return rc;
+}
+
+int map_reopen(fxd_map *map, uint8_t *buf, size_t len, const char *what)
+{
+    int st = fxd_map_open(map, buf, len);
+    if (st == FXD_OK)
+        return 0;
+    free(buf);
+    return tool_fail(TOOL_EXIT_INTERNAL, "internal error: %s does not validate: %s (status %d)",
+                     what, fxd_status_str(st), st);
+}
+
+int map_two_outputs(const char *out, const char *out_name, const char *other,
+                    const char *other_flag, const char *other_name)
+{
+    if (out == NULL && other == NULL)
+        return tool_usage("nothing to write: give -o %s and/or %s %s", out_name, other_flag,
+                          other_name);
+    if (out != NULL && other != NULL && strcmp(out, "-") == 0 && strcmp(other, "-") == 0)
+        return tool_usage("-o and %s cannot both write to stdout", other_flag);
+    return 0;
+}
+
+int map_build_views(tool_view_args *va, tool_lens_args *la, fxd_lens *lens,
+                    fxd_lens_provenance *prov, fxd_view views[4], unsigned *n,
+                    fxd_layout *layout, const char **layout_kind)
+{
+    int rc;
+    if ((rc = tool_view_check(va)) != 0 || (rc = tool_lens_build(la, lens, prov)) != 0)
+        return rc;
+    return tool_view_build(va, lens, views, n, layout, layout_kind);
+}
 
 /* A help text, the lens flags paragraph in place of its "%s", and the exit codes. */
 void map_print_help(const char *text)
@@ -105,19 +148,14 @@ int map_write_lens_file(const char *path, const fxd_lens *lens,
 {
     char *text = NULL;
     size_t len = 0;
-    int st = fxd_lensfile_write(lens, prov, &text, &len), rc;
+    int st = fxd_lensfile_write(lens, prov, &text, &len);
     if (st == FXD_E_ARG)
         return tool_usage("--provenance: the text may hold no control byte and no '#' "
                           "after a blank (a lens file would read it as a comment)");
     if (st == FXD_E_MODEL)
         return tool_fail(bad_lens_exit, "this lens cannot be stored in a lens file: a value "
                          "is beyond the file's ranges (docs/lens.md, \"Keys\")");
-    if (st != FXD_OK)
-        return tool_fail(TOOL_EXIT_INTERNAL, "cannot write the lens file: %s (status %d)",
-                         fxd_status_str(st), st);
-    rc = tool_write_file(path, text, len);
-    free(text);
-    return rc;
+    return map_write_made(path, st, text, len, "the lens file");
 }
 
 void map_lens_summary(const char *path, const tool_lens_args *la, const fxd_lens *lens,

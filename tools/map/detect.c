@@ -16,41 +16,11 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_detect[] =
-    "Usage: fxd-map detect IMAGE -o LENS [--proj NAME] [--fov DEG] [--method fast|robust]\n"
-    "                      [--threshold N]\n"
-    "\n"
-    "Find the image circle (the bright disc a fisheye lens draws on its sensor)\n"
-    "in a frame from the camera, and write the lens it implies as a lens file:\n"
-    "the optical centre at the circle's centre, the ray at fov/2 on its edge\n"
-    "(fxd_circle_detect or fxd_circle_detect_fast, fxd_circle_to_lens). The\n"
-    "provenance says 'detected' and how (fxd_circle_describe). A frame without\n"
-    "a circle is reported with exit code 3.\n"
-    "\n"
-    "  IMAGE                the frame: PNG (if built with libpng), PGM or PPM\n"
-    "  -o, --output LENS    the lens file to write ('-' for stdout) (required)\n"
-    "  --proj NAME          the lens's projection (default equidistant; e.g.\n"
-    "                       --proj equisolid)\n"
-    "  --fov DEG            the field of view the circle spans (default 180; e.g.\n"
-    "                       --fov 190)\n"
-    "  --method M           robust (default: sub-pixel edge points on rays, a robust\n"
-    "                       circle fit; works on a circle cropped by the frame) or\n"
-    "                       fast (Li, Fei and Yang: the extreme non-dark pixels)\n"
-    "  --threshold N        fast method: a pixel is non-dark when its luma is above\n"
-    "                       N (0..254, default 32; e.g. --threshold 20)\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map detect frame.png -o cam.fxdlens\n"
-    "  fxd-map detect frame.png -o cam.fxdlens --proj equisolid --fov 190\n"
-    "  fxd-map detect frame.pgm -o cam.fxdlens --method fast --threshold 20\n"
-    "\n";
-
-enum { F_OUTPUT = 1, F_HELP, F_PROJ, F_FOV, F_METHOD, F_THRESHOLD };
+enum { F_PROJ = 1, F_FOV, F_METHOD, F_THRESHOLD };
 
 static const tool_flag detect_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP }, { "proj", 0, 1, F_PROJ },
-    { "fov", 0, 1, F_FOV }, { "method", 0, 1, F_METHOD }, { "threshold", 0, 1, F_THRESHOLD },
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG, { "proj", 0, 1, F_PROJ }, { "fov", 0, 1, F_FOV },
+    { "method", 0, 1, F_METHOD }, { "threshold", 0, 1, F_THRESHOLD },
     { NULL, 0, 0, 0 }
 };
 
@@ -67,7 +37,6 @@ static int detect_flag(void *ctx, int id, const char *v)
 {
     detect_args *d = ctx;
     switch (id) {
-    case F_OUTPUT: d->out_path = v; return 0;
     case F_PROJ:
         if (tool_parse_index("--proj", v, tool_proj_names, &d->proj) != 0)
             return TOOL_EXIT_USAGE;
@@ -85,9 +54,10 @@ static int detect_flag(void *ctx, int id, const char *v)
 int map_detect(int argc, char **argv, int first)
 {
     detect_args d = { NULL, 180.0, 0, FXD_PROJ_EQUIDISTANT, 1, 0 };
-    tool_input_arg in = { "frame", NULL };
-    tool_cmd cmd = { "fxd-map", "fxd-map detect", detect_flags, F_HELP, map_print_help,
-                     help_detect, { { detect_flag, &d }, { tool_input_group, &in } } };
+    tool_input_arg in = { "frame", "which frame? (fxd-map detect IMAGE -o LENS)", NULL };
+    tool_cmd cmd = { "fxd-map", "fxd-map detect", detect_flags, map_print_help, map_help_detect,
+                     &d.out_path, "-o LENS is required",
+                     { { detect_flag, &d }, { tool_input_group, &in } } };
     fxd_circle_opts co = fxd_circle_opts_default();
     fxd_host_image img;
     fxd_circle c;
@@ -98,10 +68,6 @@ int map_detect(int argc, char **argv, int first)
 
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (in.path == NULL)
-        return tool_usage("which frame? (fxd-map detect IMAGE -o LENS)");
-    if (d.out_path == NULL)
-        return tool_usage("-o LENS is required");
     if (d.have_thr && d.method != 0)
         return tool_usage("--threshold goes with --method fast");
     if (!(d.fov_deg > 0.0) ||

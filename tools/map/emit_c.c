@@ -12,33 +12,10 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_emit_c[] =
-    "Usage: fxd-map emit-c NAME MAP -o OUT.c [--note TEXT]\n"
-    "\n"
-    "Write a map file as C source for a firmware build: a header comment (size,\n"
-    "dimensions, planes, provenance text, how to use it), then\n"
-    "  const uint8_t NAME[LEN] (aligned to 16 bytes) = { ... };\n"
-    "  const size_t NAME_len = LEN;\n"
-    "so the map stays in flash and fxd_map_open() validates it where it lies.\n"
-    "The map is validated first; an invalid one is refused with exit code 2.\n"
-    "\n"
-    "  NAME                 C identifier of the array: [A-Za-z_][A-Za-z0-9_]*, not a\n"
-    "                       C keyword, not starting with '__' or '_' and a capital\n"
-    "  MAP                  the map file ('-' for stdin)\n"
-    "  -o, --output OUT.c   the C file to write ('-' for stdout) (required)\n"
-    "  --note TEXT          one line put first as a comment, e.g. the command that\n"
-    "                       regenerates the file (no newline, no '*/')\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map emit-c my_view_map view.fxdmap -o my_view_map.c\n"
-    "  fxd-map emit-c my_view_map view.fxdmap -o my_view_map.c --note 'make maps'\n"
-    "\n";
-
-enum { F_OUTPUT = 1, F_NOTE, F_HELP };
+enum { F_NOTE = 1 };
 
 static const tool_flag emit_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "note", 0, 1, F_NOTE }, { "help", 'h', 0, F_HELP },
+    TOOL_OUTPUT_FLAG, { "note", 0, 1, F_NOTE }, TOOL_HELP_FLAG,
     { NULL, 0, 0, 0 }
 };
 
@@ -50,7 +27,6 @@ static int emit_flag(void *ctx, int id, const char *v)
 {
     emit_args *e = ctx;
     switch (id) {
-    case F_OUTPUT: e->out_path = v; return 0;
     case F_NOTE: e->note = v; return 0;
     case TOOL_ARG_POSITIONAL:
         if (e->name == NULL)
@@ -67,8 +43,8 @@ static int emit_flag(void *ctx, int id, const char *v)
 int map_emit_c(int argc, char **argv, int first)
 {
     emit_args e = { NULL, NULL, NULL, NULL };
-    tool_cmd cmd = { "fxd-map", "fxd-map emit-c", emit_flags, F_HELP, map_print_help,
-                     help_emit_c, { { emit_flag, &e } } };
+    tool_cmd cmd = { "fxd-map", "fxd-map emit-c", emit_flags, map_print_help, map_help_emit_c,
+                     &e.out_path, NULL, { { emit_flag, &e } } };
     fxd_map map;
     uint8_t *buf;
     size_t len, clen = 0, all_len;

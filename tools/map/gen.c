@@ -20,98 +20,10 @@
 #include "../common/viewargs.h"
 #include "map.h"
 
-const char map_help_gen[] =
-    "Usage: fxd-map [gen] -o MAP --src WxH --out WxH [options]\n"
-    "       fxd-map [gen] -o MAP --lens FILE --out WxH [options]\n"
-    "\n"
-    "Build a dewarp map from a lens and a view (or a layout of views: --quad,\n"
-    "--dual), validate it with the map reader, and write it atomically. A\n"
-    "summary goes to stderr, with the share of output pixels that are valid\n"
-    "(that see the lens field inside the source frame).\n"
-    "\n"
-    "  -o, --output MAP     map file to write ('-' for stdout) (required)\n"
-    "\n"
-    "%s"
-    "\n"
-    TOOL_VIEW_HELP
-
-    "\n"
-    "Map:\n"
-    "  --kind KIND          coord (default): fixed-point source coordinates;\n"
-    "                       weights: source index plus four stored weights;\n"
-    "                       mesh: a source position every 2^s output pixels, which\n"
-    "                       the core interpolates, and the valid pixels of each\n"
-    "                       row (map format v1.1; a 1080p view takes tens of KB)\n"
-    "  --frac N             fraction bits of coordinates, 5..8 (default 8;\n"
-    "                       weights kind 5..7, default 7)\n"
-    "  --chroma SITING      none (default), jpeg (C420jpeg, centred), mpeg2\n"
-    "                       (C420mpeg2, left) or paldv (C420paldv, top-left):\n"
-    "                       adds a 4:2:0 chroma plane for Y4M streams of that siting;\n"
-    "                       422: a 4:2:2 chroma plane (ceil(W/2) x H, co-sited with\n"
-    "                       even luma columns) for YUYV/UYVY cameras and Y4M C422\n"
-    "  --format FMT         entry format: auto (default: the smallest that holds\n"
-    "                       the source), u16 or u24 (coord kind); vertex format\n"
-    "                       auto, s16 or s24 (mesh kind)\n"
-    "  --mesh-tolerance PX  mesh kind: use, for each plane, the largest grid step s\n"
-    "                       in 2..6 whose worst deviation from the exact mapping\n"
-    "                       stays within PX pixels of that plane (default 0.1)\n"
-    "  --mesh-step S        mesh kind: use s = S (2..6: a 2^S-pixel grid) instead\n"
-    "  --emit-c NAME        write C source holding the map as the array NAME\n"
-    "                       (see 'fxd-map emit-c --help') to -o, not a map file\n"
-    "  --tile-plan WxH      add a tile plan for WxH output tiles: the source\n"
-    "                       rectangle each tile reads, for firmware that remaps a\n"
-    "                       frame tile by tile from a small buffer (with chroma: W\n"
-    "                       and H even; packed 4:2:2 maps, --chroma 422, have no\n"
-    "                       tile plans yet) (see 'fxd-map tiles --help')\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "The map records how it was made (tool, command line, lens, the lens file\n"
-    "and its provenance, each view, kind); 'fxd-map info' prints it. A mesh\n"
-    "map's summary gives the step chosen, the worst and mean deviation of the\n"
-    "interpolated positions, and its size next to the dense coordinate map's.\n"
-    "A mesh map has one vertex grid for the whole frame: in a --quad or --dual\n"
-    "layout it interpolates across the seams between the cells, where the\n"
-    "source position jumps, so no grid step meets a tolerance there; use --kind\n"
-    "coord for layouts (a forced --mesh-step builds the map, with a warning).\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map gen -o view.fxdmap --src 1920x1920 --fov 180 --out 1280x720 --hfov 90\n"
-    "  fxd-map -o zoom.fxdmap --src 1920x1080 --proj equisolid --fov 190 \\\n"
-    "          --radius 1000 --out 640x480 --view-focal 800 --chroma mpeg2\n"
-    "  fxd-map -o cam.fxdmap --lens cam.fxdlens --out 1280x720 --fit 0\n"
-    "  fxd-map -o kb.fxdmap --src 1920x1080 --fx 612.4 --fy 611.9 --skew 0.0021 \\\n"
-    "          --center 961.2,538.7 --dist kannala-brandt:0.0254,-0.0067,0.0011,-0.00012 \\\n"
-    "          --fov fit --out 1280x720 --fit 0.5 --fit-cap 70\n"
-    "  fxd-map -o ptz.fxdmap --src 960x960 --focal 275 --fov 200 --out 800x450 \\\n"
-    "          --pan 45 --tilt -20 --roll 5\n"
-    "  fxd-map -o pano.fxdmap --src 640x640 --fov 200 --mount ceiling --view panorama \\\n"
-    "          --out 960x210 --azimuth -180,180 --elevation -50,10 --vmap tan\n"
-    "  fxd-map -o dual.fxdmap --src 640x640 --fov 200 --mount floor --view panorama \\\n"
-    "          --dual --out 960x420 --vmap angle\n"
-    "  fxd-map -o eq.fxdmap --src 960x960 --fov 200 --view equirect --out 640x576 \\\n"
-    "          --lon -100,100 --lat -90,90\n"
-    "  fxd-map -o quad.fxdmap --src 640x640 --fov 200 --mount ceiling --quad \\\n"
-    "          --out 800x450 --hfov 90 --tilt -30\n"
-    "  fxd-map -o mesh.fxdmap --src 1920x1920 --out 1920x1080 --hfov 120 \\\n"
-    "          --kind mesh --chroma jpeg --mesh-tolerance 0.05\n"
-    "  fxd-map -o mesh5.fxdmap --src 1920x1920 --out 1920x1080 --kind mesh \\\n"
-    "          --mesh-step 5 --format s24\n"
-    "  fxd-map -o small.fxdmap --src 256x256 --out 128x96 --kind weights --frac 6 \\\n"
-    "          --format u16\n"
-    "  fxd-map -o view.c --src 64x48 --out 32x24 --emit-c my_view_map\n"
-    "  fxd-map -o tiled.fxdmap --src 1920x1920 --out 1920x1080 --hfov 120 \\\n"
-    "          --chroma mpeg2 --tile-plan 64x32\n"
-    "  fxd-map -o auto.fxdmap --center auto --frame frame.png --fov 190 --out 1280x720\n"
-    "\n";
-
-enum {
-    F_OUTPUT = 1, F_HELP, F_KIND, F_FRAC, F_CHROMA, F_FORMAT, F_MESH_TOL, F_MESH_STEP, F_EMIT_C,
-    F_TILE_PLAN
-};
+enum { F_KIND = 1, F_FRAC, F_CHROMA, F_FORMAT, F_MESH_TOL, F_MESH_STEP, F_EMIT_C, F_TILE_PLAN };
 
 static const tool_flag gen_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP },
-    TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG, TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
     { "kind", 0, 1, F_KIND }, { "frac", 0, 1, F_FRAC }, { "chroma", 0, 1, F_CHROMA },
     { "format", 0, 1, F_FORMAT }, { "mesh-tolerance", 0, 1, F_MESH_TOL },
     { "mesh-step", 0, 1, F_MESH_STEP }, { "emit-c", 0, 1, F_EMIT_C },
@@ -144,7 +56,6 @@ static int gen_flag(void *ctx, int id, const char *v)
 {
     gen_args *g = ctx;
     switch (id) {
-    case F_OUTPUT: g->out_path = v; return 0;
     case F_KIND: return tool_parse_index("--kind", v, kind_names, &g->kind);
     case F_FRAC:
         g->have_frac = 1;
@@ -198,18 +109,13 @@ static int write_output(const char *path, const char *emit_name, const uint8_t *
 {
     char *ctext = NULL;
     size_t clen = 0;
-    int st, rc;
+    int st;
     if (emit_name == NULL)
         return tool_write_file(path, buf, len);
     st = fxd_map_emit_c(emit_name, buf, len, &ctext, &clen);
     if (st == FXD_E_ARG)
         return tool_usage("--emit-c %s: not a C identifier a program may define", emit_name);
-    if (st != FXD_OK)
-        return tool_fail(TOOL_EXIT_INTERNAL, "cannot write the map as C: %s (status %d)",
-                         fxd_status_str(st), st);
-    rc = tool_write_file(path, ctext, clen);
-    free(ctext);
-    return rc;
+    return map_write_made(path, st, ctext, clen, "the map as C");
 }
 
 /* "s=4 (16-px grid, 121x69 s24 vertices), deviation worst 0.0621 px, mean 0.0299 px" */
@@ -265,7 +171,8 @@ int map_gen(int argc, char **argv, int first)
     gen_args g;
     tool_lens_args la;
     tool_view_args va;
-    tool_cmd cmd = { "fxd-map", "fxd-map gen", gen_flags, F_HELP, map_print_help, map_help_gen,
+    tool_cmd cmd = { "fxd-map", "fxd-map gen", gen_flags, map_print_help, map_help_gen,
+                     &g.out_path, "-o MAP is required",
                      { { gen_flag, &g }, { tool_view_group, &va }, { tool_lens_group, &la } } };
     const char *layout_kind = NULL;
     unsigned nviews = 0;
@@ -294,8 +201,6 @@ int map_gen(int argc, char **argv, int first)
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
 
-    if (g.out_path == NULL)
-        return tool_usage("-o MAP is required");
     if (!va.have_out)
         return tool_usage("--out WxH is required (the output view size)");
     if (g.kind == FXD_KIND_WEIGHTS && !g.have_frac)
@@ -322,11 +227,7 @@ int map_gen(int argc, char **argv, int first)
         return tool_usage("give --mesh-tolerance or --mesh-step, not both");
     if (g.have_tol && !(g.mesh_tol > 0.0 && g.mesh_tol < 1e6))
         return tool_usage("--mesh-tolerance %g: must be above 0 pixels", g.mesh_tol);
-    if ((rc = tool_view_check(&va)) != 0)
-        return rc;
-    if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)
-        return rc;
-    if ((rc = tool_view_build(&va, &lens, views, &nviews, &layout, &layout_kind)) != 0)
+    if ((rc = map_build_views(&va, &la, &lens, &prov, views, &nviews, &layout, &layout_kind)) != 0)
         return rc;
 
     /* Provenance */
@@ -428,12 +329,8 @@ int map_gen(int argc, char **argv, int first)
     }
 
     /* Defence in depth: what we write must pass the reader. */
-    st = fxd_map_open(&map, buf, len);
-    if (st != FXD_OK) {
-        free(buf);
-        return tool_fail(TOOL_EXIT_INTERNAL, "internal error: the built map does not "
-                         "validate: %s (status %d)", fxd_status_str(st), st);
-    }
+    if ((rc = map_reopen(&map, buf, len, "the built map")) != 0)
+        return rc;
     st = count_valid(&map, &valid);
     if (st != FXD_OK) {
         free(buf);

@@ -13,31 +13,6 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_info[] =
-    "Usage: fxd-map info MAP\n"
-    "\n"
-    "Validate a map file with the library's reader and print its version,\n"
-    "sizes, chroma siting, every section (type, plane, flags, offset, size,\n"
-    "width x height, fraction bits F, weight bits n, entry format; for a mesh\n"
-    "the grid step s and the vertex grid; for spans the rows, the span list\n"
-    "and the valid pixels), each tile plan (tile size, grid, the largest source\n"
-    "tile and how much of the source the tiles read per frame) and the\n"
-    "provenance text. An invalid map is reported\n"
-    "with the library status text and number, and exit code 2.\n"
-    "\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "Example:\n"
-    "  fxd-map info view.fxdmap\n"
-    "\n";
-
-enum { F_HELP = 1 };
-
-static const tool_flag info_flags[] = {
-    { "help", 'h', 0, F_HELP },
-    { NULL, 0, 0, 0 }
-};
-
 static const char *section_type_name(uint32_t t)
 {
     switch (t) {
@@ -65,9 +40,9 @@ static const char *siting_long_name(unsigned s)
 
 int map_info(int argc, char **argv, int first)
 {
-    tool_input_arg in = { "map file", NULL };
-    tool_cmd cmd = { "fxd-map", "fxd-map info", info_flags, F_HELP, map_print_help, help_info,
-                     { { tool_input_group, &in } } };
+    tool_input_arg in = { "map file", "which map? (fxd-map info MAP)", NULL };
+    tool_cmd cmd = { "fxd-map", "fxd-map info", tool_help_flags, map_print_help, map_help_info,
+                     NULL, NULL, { { tool_input_group, &in } } };
     fxd_map map;
     uint8_t *buf;
     size_t len;
@@ -76,8 +51,6 @@ int map_info(int argc, char **argv, int first)
 
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (in.path == NULL)
-        return tool_usage("which map? (fxd-map info MAP)");
     rc = tool_load_map(in.path, &map, &buf, &len);
     if (rc != TOOL_EXIT_OK)
         return rc;

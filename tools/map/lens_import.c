@@ -15,39 +15,10 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_lens_import[] =
-    "Usage: fxd-map lens import CALIB.yml|CALIB.json -o LENS [--fisheye|--pinhole]\n"
-    "                           [--src WxH] [--fov DEG|fit]\n"
-    "\n"
-    "Turn an OpenCV calibration, a cv::FileStorage YAML or JSON file with the\n"
-    "camera matrix and the distortion coefficients (docs/lens.md, \"Importing\n"
-    "an OpenCV calibration\"), into a lens file: cv::fisheye becomes an\n"
-    "equidistant lens with Kannala-Brandt distortion, the pinhole model a\n"
-    "rectilinear lens with OpenCV's. The provenance says 'opencv'. A file that\n"
-    "cannot be read or used is reported as CALIB:LINE: message, exit code 3.\n"
-    "\n"
-    "  CALIB                the calibration file ('-' for stdin)\n"
-    "  -o, --output LENS    the lens file to write ('-' for stdout) (required)\n"
-    "  --fisheye            the file is a cv::fisheye calibration (needed when its D\n"
-    "                       has 4 entries and the file does not say which model)\n"
-    "  --pinhole            the file is a pinhole (cv::calibrateCamera) calibration\n"
-    "  --src WxH            the image size, when the file has none or to override it\n"
-    "                       (e.g. --src 1920x1080)\n"
-    "  --fov DEG|fit        the lens's field of view (default fit: the smallest\n"
-    "                       field whose image covers the frame, inside any fold of\n"
-    "                       the distortion; e.g. --fov 190)\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map lens import calib.yml -o cam.fxdlens\n"
-    "  fxd-map lens import fisheye.json -o cam.fxdlens --fisheye --src 1920x1080 --fov 200\n"
-    "  fxd-map lens import pinhole.yml -o cam.fxdlens --pinhole --fov fit\n"
-    "\n";
-
-enum { F_OUTPUT = 1, F_HELP, F_FISHEYE, F_PINHOLE, F_SRC, F_FOV };
+enum { F_FISHEYE = 1, F_PINHOLE, F_SRC, F_FOV };
 
 static const tool_flag lens_import_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP },
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG,
     { "fisheye", 0, 0, F_FISHEYE }, { "pinhole", 0, 0, F_PINHOLE },
     { "src", 0, 1, F_SRC }, { "fov", 0, 1, F_FOV },
     { NULL, 0, 0, 0 }
@@ -65,7 +36,6 @@ static int lens_import_flag(void *ctx, int id, const char *v)
     double fov_deg = 0.0;
     int rc;
     switch (id) {
-    case F_OUTPUT: li->out_path = v; return 0;
     case F_FISHEYE:
     case F_PINHOLE:
         if (li->o.model >= 0)
@@ -102,9 +72,10 @@ static int text_error(const char *name, const fxd_text_error *err)
 int map_lens_import(int argc, char **argv, int first)
 {
     lens_import_args li;
-    tool_input_arg in = { "calibration file", NULL };
-    tool_cmd cmd = { "fxd-map", "fxd-map lens import", lens_import_flags, F_HELP,
-                     map_print_help, help_lens_import,
+    tool_input_arg in = { "calibration file",
+                          "which calibration? (fxd-map lens import CALIB.yml -o LENS)", NULL };
+    tool_cmd cmd = { "fxd-map", "fxd-map lens import", lens_import_flags, map_print_help,
+                     map_help_lens_import, &li.out_path, "-o LENS is required",
                      { { lens_import_flag, &li }, { tool_input_group, &in } } };
     const char *name;
     fxd_opencv_calib cal;
@@ -120,10 +91,6 @@ int map_lens_import(int argc, char **argv, int first)
     li.have_fov = 0;
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (in.path == NULL)
-        return tool_usage("which calibration? (fxd-map lens import CALIB.yml -o LENS)");
-    if (li.out_path == NULL)
-        return tool_usage("-o LENS is required");
     name = strcmp(in.path, "-") == 0 ? "stdin" : in.path;
 
     st = fxd_file_read(in.path, FXD_OPENCV_MAX_LEN, &buf, &len);

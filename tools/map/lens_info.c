@@ -13,35 +13,11 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_lens_info[] =
-    "Usage: fxd-map lens info LENS\n"
-    "\n"
-    "Read a lens file and print its fields (projection, image size, centre,\n"
-    "focal lengths, skew, field of view, distortion model and coefficients),\n"
-    "the widest field of view its projection and distortion allow\n"
-    "(fxd_lens_max_fov), where the rays at fov/2 land, and its provenance. A\n"
-    "file that is not a valid lens file is reported as LENS:LINE: message,\n"
-    "exit code 3.\n"
-    "\n"
-    "  LENS                 the lens file ('-' for stdin)\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "Example:\n"
-    "  fxd-map lens info cam.fxdlens\n"
-    "\n";
-
-enum { F_HELP = 1 };
-
-static const tool_flag lens_info_flags[] = {
-    { "help", 'h', 0, F_HELP },
-    { NULL, 0, 0, 0 }
-};
-
 int map_lens_info(int argc, char **argv, int first)
 {
-    tool_input_arg in = { "lens file", NULL };
-    tool_cmd cmd = { "fxd-map", "fxd-map lens info", lens_info_flags, F_HELP, map_print_help,
-                     help_lens_info, { { tool_input_group, &in } } };
+    tool_input_arg in = { "lens file", "which lens file? (fxd-map lens info LENS)", NULL };
+    tool_cmd cmd = { "fxd-map", "fxd-map lens info", tool_help_flags, map_print_help,
+                     map_help_lens_info, NULL, NULL, { { tool_input_group, &in } } };
     fxd_lens lens;
     fxd_lens_provenance prov;
     double fy, half, ex[3], ey[3], sx, sy, rx = -1.0, ry = -1.0;
@@ -50,8 +26,6 @@ int map_lens_info(int argc, char **argv, int first)
 
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (in.path == NULL)
-        return tool_usage("which lens file? (fxd-map lens info LENS)");
     if ((rc = tool_lens_read(in.path, &lens, &prov)) != 0)
         return rc;
 

@@ -12,43 +12,10 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_lens_write[] =
-    "Usage: fxd-map lens write -o LENS [lens flags] [--provenance \"KIND text\"]\n"
-    "\n"
-    "Write the lens the flags describe as a lens file (atomically), numbers\n"
-    "written so that reading the file gives the same lens bit for bit: 'gen\n"
-    "--lens LENS' then makes the same map as the flags. The lens is checked as\n"
-    "the reader checks it. A summary goes to stderr.\n"
-    "\n"
-    "  -o, --output LENS    the lens file to write ('-' for stdout) (required)\n"
-    "  --provenance \"KIND text\"  how the figures were obtained: KIND is calibrated,\n"
-    "                       detected, datasheet, opencv or nominal, the free text\n"
-    "                       after it is optional (at most 255 bytes, no control\n"
-    "                       byte, no '#' after a blank) (default: nominal; with\n"
-    "                       --lens, that file's provenance; with --center auto,\n"
-    "                       detected and the circle found) (e.g. --provenance\n"
-    "                       \"calibrated 2024-05 bench rig, RMS 0.18 px\")\n"
-    "\n"
-    "%s"
-    "  -h, --help           this help\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map lens write -o cam.fxdlens --src 1920x1080 --fx 612.4 --fy 611.9 \\\n"
-    "          --center 961.2,538.7 --fov 200 --skew 0.0021 \\\n"
-    "          --dist kannala-brandt:0.0254,-0.0067,0.0011,-0.00012 \\\n"
-    "          --provenance \"calibrated 2024-05 bench rig, 41 views, RMS 0.18 px\"\n"
-    "  fxd-map lens write -o nominal.fxdlens --src 1920x1920 --proj equisolid \\\n"
-    "          --fov 190 --radius 940\n"
-    "  fxd-map lens write -o fit.fxdlens --src 1280x960 --focal 330 \\\n"
-    "          --dist opencv:-0.28,0.07,0.0005,-0.0002,-0.008 --proj rectilinear --fov fit\n"
-    "  fxd-map lens write -o copy.fxdlens --lens cam.fxdlens --provenance \"datasheet\"\n"
-    "  fxd-map lens write -o auto.fxdlens --center auto --frame frame.png --fov 190\n"
-    "\n";
-
-enum { F_OUTPUT = 1, F_HELP, F_PROVENANCE };
+enum { F_PROVENANCE = 1 };
 
 static const tool_flag lens_write_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP },
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG,
     { "provenance", 0, 1, F_PROVENANCE }, TOOL_LENS_FLAGS,
     { NULL, 0, 0, 0 }
 };
@@ -61,7 +28,6 @@ static int lens_write_flag(void *ctx, int id, const char *v)
 {
     lens_write_args *w = ctx;
     switch (id) {
-    case F_OUTPUT: w->out_path = v; return 0;
     case F_PROVENANCE: w->prov_arg = v; return 0;
     default: return -1;
     }
@@ -104,8 +70,9 @@ int map_lens_write(int argc, char **argv, int first)
 {
     lens_write_args w = { NULL, NULL };
     tool_lens_args la;
-    tool_cmd cmd = { "fxd-map", "fxd-map lens write", lens_write_flags, F_HELP, map_print_help,
-                     help_lens_write, { { lens_write_flag, &w }, { tool_lens_group, &la } } };
+    tool_cmd cmd = { "fxd-map", "fxd-map lens write", lens_write_flags, map_print_help,
+                     map_help_lens_write, &w.out_path, "-o LENS is required",
+                     { { lens_write_flag, &w }, { tool_lens_group, &la } } };
     fxd_lens lens;
     fxd_lens_provenance prov;
     int rc;
@@ -113,8 +80,6 @@ int map_lens_write(int argc, char **argv, int first)
     tool_lens_args_init(&la);
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (w.out_path == NULL)
-        return tool_usage("-o LENS is required");
     if (!tool_lens_given(&la))
         return tool_usage("which lens? give --src WxH and the lens flags, or --lens FILE");
     if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)

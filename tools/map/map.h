@@ -1,9 +1,9 @@
 /*
  * tools/map/map.h - what the subcommands of fxd-map share. Each subcommand
- * is one file of tools/map/ (gen.c, info.c, ...); tools/fxd-map.c picks
- * one by name. The flags are read by tool_cmd_args (tools/common/tool.c)
- * with the lens and view flag groups of tools/common/lensargs.c and
- * viewargs.c.
+ * is one file of tools/map/ (gen.c, info.c, ...), their help texts are
+ * help.c, and tools/fxd-map.c picks one by name. The flags are read by
+ * tool_cmd_args (tools/common/tool.c) with the lens and view flag groups
+ * of tools/common/lensargs.c and viewargs.c.
  */
 #ifndef FXD_TOOL_MAP_H
 #define FXD_TOOL_MAP_H
@@ -17,6 +17,7 @@
 #include "fxdewarp/model.h"
 
 #include "../common/lensargs.h"
+#include "../common/viewargs.h"
 
 #define PI 3.14159265358979323846
 #define RAD (PI / 180.0)
@@ -34,12 +35,38 @@ int map_lens_info(int argc, char **argv, int first);
 int map_detect(int argc, char **argv, int first);
 int map_preview(int argc, char **argv, int first);
 
-/** gen's help, which 'fxd-map --help' prints after the overview. */
-extern const char map_help_gen[];
+/* The help texts (help.c): 'fxd-map --help' prints the overview, then
+ * gen's; 'fxd-map lens --help' the lens commands'. */
+extern const char map_help_main[], map_help_gen[], map_help_info[], map_help_emit_c[],
+    map_help_tiles[], map_help_render[], map_help_lens[], map_help_lens_write[],
+    map_help_lens_import[], map_help_lens_info[], map_help_detect[], map_help_preview[];
 
 /** Print a help text with the lens flags' paragraph in place of its "%s",
  *  then the exit codes (a tool_cmd's help). */
 void map_print_help(const char *text);
+
+/* ---- What several subcommands do alike ------------------------------------- */
+
+/** The view flags' combinations (tool_view_check), the lens
+ *  (tool_lens_build), then its views (tool_view_build): 0 or the exit code. */
+int map_build_views(tool_view_args *va, tool_lens_args *la, fxd_lens *lens,
+                    fxd_lens_provenance *prov, fxd_view views[4], unsigned *n,
+                    fxd_layout *layout, const char **layout_kind);
+
+/** A command with two outputs, -o OUT_NAME and OTHER_FLAG OTHER_NAME: at
+ *  least one, and not both on stdout. 0, or 1 after the usage message. */
+int map_two_outputs(const char *out, const char *out_name, const char *other,
+                    const char *other_flag, const char *other_name);
+
+/** Open a map this command made with the reader, before it is written
+ *  (defence in depth): 0, or after freeing buf 6 ("internal error: WHAT
+ *  does not validate: ..."). */
+int map_reopen(fxd_map *map, uint8_t *buf, size_t len, const char *what);
+
+/** Write text[len], which a library writer made with status `st`, to path
+ *  and free it: 0, 5, or 6 for a writer that failed ("cannot write WHAT:
+ *  ..."). */
+int map_write_made(const char *path, int st, char *text, size_t len, const char *what);
 
 /* ---- Tile plans (gen --tile-plan, tiles, info) ---------------------------- */
 

@@ -18,71 +18,13 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_preview[] =
-    "Usage: fxd-map preview [-o FOOTPRINT] [--scale SCALE] --out WxH [lens flags]\n"
-    "                       [view flags] [preview flags]\n"
-    "\n"
-    "Pictures of what a view (or a --quad or --dual layout) does to the fisheye\n"
-    "frame, with the view flags of 'fxd-map gen' (docs/views.md):\n"
-    "  the footprint: the frame (--frame IMAGE, the lens's size; else the test\n"
-    "    scene rendered through the lens on the view's --mount), dimmed, with\n"
-    "    the image of each view's border and grid drawn on it, each cell of a\n"
-    "    layout in its own colour (fxd_preview_footprint, _footprint_layout);\n"
-    "  the scale map: the output, each pixel coloured by how many source pixels\n"
-    "    one output pixel spans, blue where the view magnifies (soft), red where\n"
-    "    it decimates (aliasing), white at 1, black without a source\n"
-    "    (fxd_preview_scale); the range goes to stderr.\n"
-    "At least one of -o and --scale is needed.\n"
-    "\n"
-    "  -o, --output FOOTPRINT  the footprint image: .png (if built with libpng),\n"
-    "                       .ppm, '-' for PPM on stdout\n"
-    "  --scale SCALE        the scale map image (e.g. --scale scale.png)\n"
-    "  --dim D              footprint: background brightness, 0..1 (default 0.6)\n"
-    "  --grid N             footprint: grid lines every 1/N of the view (default 8;\n"
-    "                       0 or 1: the border only; e.g. --grid 4)\n"
-    "  --border-px N        footprint: border line width, 1..7 px (default 1)\n"
-    "  --grid-px N          footprint: grid line width, 1..7 px (default 1)\n"
-    "  --grid-alpha A       footprint: grid opacity, above 0 and at most 1 (default\n"
-    "                       0.6; e.g. --grid-alpha 0.75)\n"
-    "  --measure M          scale map: area (default, sqrt |det J|), max (the most\n"
-    "                       decimated direction) or min (the most magnified)\n"
-    "  --no-legend          scale map: no colour ramp along the bottom\n"
-    "  --no-contours        scale map: no darkened lines at 1/4, 1/2, 1, 2, 4\n"
-    "  --ss N               the test scene's supersampling (1..16, default 1)\n"
-    "  -h, --help           this help\n"
-    "\n"
-    "%s"
-    "\n"
-    TOOL_VIEW_HELP
-    "\n"
-    "Examples:\n"
-    "  fxd-map preview -o where.png --src 960x960 --fov 200 --mount ceiling --quad \\\n"
-    "          --out 960x540 --hfov 90 --tilt -30 --border-px 3 --grid-alpha 0.75 --dim 0.7\n"
-    "  fxd-map preview -o where.png --scale scale.png --lens cam.fxdlens \\\n"
-    "          --frame frame.png --out 1280x720 --pan 30 --fit 0\n"
-    "  fxd-map preview --scale scale.ppm --src 1920x1920 --out 1920x1080 --hfov 150 \\\n"
-    "          --measure max --no-legend --no-contours\n"
-    "  fxd-map preview -o pano.png --src 640x640 --fov 200 --mount ceiling \\\n"
-    "          --view panorama --out 960x210 --azimuth -180,180 --elevation -50,10 \\\n"
-    "          --vmap tan --grid 4 --grid-px 2 --ss 2\n"
-    "  fxd-map preview -o dual.png --src 640x640 --proj equisolid --fov 200 \\\n"
-    "          --radius 300 --mount floor --dual --out 960x420 --vmap angle\n"
-    "  fxd-map preview -o eq.png --src 960x960 --focal 275 --fov 200 --view equirect \\\n"
-    "          --out 640x576 --lon -100,100 --lat -90,90\n"
-    "  fxd-map preview -o kb.png --src 1920x1080 --fx 612.4 --fy 611.9 --skew 0.0021 \\\n"
-    "          --center 961.2,538.7 --dist kannala-brandt:0.0254,-0.0067,0.0011,-0.00012 \\\n"
-    "          --fov 200 --out 1280x720 --fit 1 --fit-cap 70 --roll 5\n"
-    "  fxd-map preview -o zoom.png --center auto --frame frame.png --fov 190 \\\n"
-    "          --out 640x480 --view-focal 800 --tilt 10\n"
-    "\n";
-
 enum {
-    F_OUTPUT = 1, F_HELP, F_SCALE, F_DIM, F_GRID, F_BORDER_PX, F_GRID_PX, F_GRID_ALPHA,
+    F_SCALE = 1, F_DIM, F_GRID, F_BORDER_PX, F_GRID_PX, F_GRID_ALPHA,
     F_MEASURE, F_NO_LEGEND, F_NO_CONTOURS, F_SS
 };
 
 static const tool_flag preview_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP }, { "scale", 0, 1, F_SCALE },
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG, { "scale", 0, 1, F_SCALE },
     TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
     { "dim", 0, 1, F_DIM }, { "grid", 0, 1, F_GRID }, { "border-px", 0, 1, F_BORDER_PX },
     { "grid-px", 0, 1, F_GRID_PX }, { "grid-alpha", 0, 1, F_GRID_ALPHA },
@@ -105,28 +47,17 @@ typedef struct preview_args {
 static int preview_flag(void *ctx, int id, const char *v)
 {
     preview_args *p = ctx;
-    unsigned long n;
     int rc;
     switch (id) {
-    case F_OUTPUT: p->out_path = v; return 0;
     case F_SCALE: p->scale_path = v; return 0;
     case F_DIM:
         rc = tool_parse_number("--dim", v, &p->dim);
         if (rc == 0 && !(p->dim >= 0.0 && p->dim <= 1.0))
             rc = tool_usage("--dim %g: the brightness is 0..1", p->dim);
         return rc;
-    case F_GRID:
-        if ((rc = tool_parse_uint("--grid", v, 0, 1024, &n)) == 0)
-            p->fo.grid = (unsigned)n;
-        return rc;
-    case F_BORDER_PX:
-        if ((rc = tool_parse_uint("--border-px", v, 1, 7, &n)) == 0)
-            p->fo.border_px = (unsigned)n;
-        return rc;
-    case F_GRID_PX:
-        if ((rc = tool_parse_uint("--grid-px", v, 1, 7, &n)) == 0)
-            p->fo.grid_px = (unsigned)n;
-        return rc;
+    case F_GRID: return tool_parse_unsigned("--grid", v, 0, 1024, &p->fo.grid);
+    case F_BORDER_PX: return tool_parse_unsigned("--border-px", v, 1, 7, &p->fo.border_px);
+    case F_GRID_PX: return tool_parse_unsigned("--grid-px", v, 1, 7, &p->fo.grid_px);
     case F_GRID_ALPHA:
         rc = tool_parse_number("--grid-alpha", v, &p->fo.grid_alpha);
         if (rc == 0 && !(p->fo.grid_alpha > 0.0 && p->fo.grid_alpha <= 1.0))
@@ -196,8 +127,8 @@ int map_preview(int argc, char **argv, int first)
     preview_args p;
     tool_lens_args la;
     tool_view_args va;
-    tool_cmd cmd = { "fxd-map", "fxd-map preview", preview_flags, F_HELP, map_print_help,
-                     help_preview,
+    tool_cmd cmd = { "fxd-map", "fxd-map preview", preview_flags, map_print_help,
+                     map_help_preview, &p.out_path, NULL,
                      { { preview_flag, &p }, { tool_view_group, &va }, { tool_lens_group, &la } } };
     const char *layout_kind = NULL;
     unsigned nviews = 0;
@@ -224,22 +155,15 @@ int map_preview(int argc, char **argv, int first)
     tool_view_args_init(&va);
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (p.out_path == NULL && p.scale_path == NULL)
-        return tool_usage("nothing to write: give -o FOOTPRINT and/or --scale SCALE");
-    if (p.out_path != NULL && p.scale_path != NULL && strcmp(p.out_path, "-") == 0 &&
-        strcmp(p.scale_path, "-") == 0)
-        return tool_usage("-o and --scale cannot both write to stdout");
+    if ((rc = map_two_outputs(p.out_path, "FOOTPRINT", p.scale_path, "--scale", "SCALE")) != 0)
+        return rc;
     if ((p.out_path != NULL && tool_has_ext(p.out_path, ".png") && !fxd_png_available()) ||
         (p.scale_path != NULL && tool_has_ext(p.scale_path, ".png") && !fxd_png_available()))
         return tool_usage("this build has no PNG support; write .ppm");
     if (!va.have_out)
         return tool_usage("--out WxH is required (the output view size)");
     p.so.measure = p.measure == 1 ? FXD_SCALE_MAX : p.measure == 2 ? FXD_SCALE_MIN : FXD_SCALE_AREA;
-    if ((rc = tool_view_check(&va)) != 0)
-        return rc;
-    if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)
-        return rc;
-    if ((rc = tool_view_build(&va, &lens, views, &nviews, &layout, &layout_kind)) != 0)
+    if ((rc = map_build_views(&va, &la, &lens, &prov, views, &nviews, &layout, &layout_kind)) != 0)
         return rc;
 
     if (p.out_path != NULL) {

@@ -19,56 +19,10 @@
 #include "../common/tool.h"
 #include "map.h"
 
-static const char help_render[] =
-    "Usage: fxd-map render [-o IMAGE] [--y4m FILE --frames N --chroma C]\n"
-    "                      --src WxH [lens flags] | --lens FILE [--mount M]\n"
-    "\n"
-    "Render the built-in test scene (a checkerboard room with coloured walls\n"
-    "and a numbered floor) through a lens: synthetic fisheye input for\n"
-    "fxd-apply. At least one of -o and --y4m is needed.\n"
-    "\n"
-    "  -o, --output IMAGE   image to write: .png (if built with libpng), .ppm,\n"
-    "                       .pgm (gray), '-' for PNM on stdout\n"
-    "  --mount M            where the camera is in the room: wall (default: looking\n"
-    "                       at the red wall), ceiling (looking down at the floor, the\n"
-    "                       red wall at the top of the image) or floor (looking up)\n"
-    "                       (e.g. --mount ceiling)\n"
-    "  --ss N               supersampling, N x N rays per pixel (1..16, default 3)\n"
-    "  --gray               write gray (BT.601 luma Y = (77R+150G+29B+128)>>8)\n"
-    "  --y4m FILE           also (or only) write a Y4M stream ('-' for stdout)\n"
-    "  --frames N           frames in the stream (default 25); the frames are the\n"
-    "                       same picture, each stamped with its number: a 16-bit\n"
-    "                       code, most significant bit first, as 4x4 white (1) or\n"
-    "                       black (0) blocks along the top-left edge\n"
-    "  --chroma C           stream chroma: jpeg (C420jpeg, default), mpeg2\n"
-    "                       (C420mpeg2), paldv (C420paldv) or mono (Cmono)\n"
-    "\n"
-    "%s"
-    "  -h, --help           this help\n"
-    "\n"
-    "Y4M frames are BT.601 video range, 25 fps, progressive, square pixels:\n"
-    "  Y = ((66R+129G+25B+128)>>8)+16, U = ((-38R-74G+112B+128)>>8)+128,\n"
-    "  V = ((112R-94G-18B+128)>>8)+128, chroma filtered at the tag's sample sites\n"
-    "  (jpeg: 2x2 mean; mpeg2: 1-2-1 across columns, mean of two rows; paldv:\n"
-    "  1-2-1 both ways), edges replicated.\n"
-    "\n"
-    "Examples:\n"
-    "  fxd-map render -o fisheye.ppm --src 1920x1920 --fov 180\n"
-    "  fxd-map render -o ceiling.png --src 640x640 --fov 200 --mount ceiling\n"
-    "  fxd-map render -o cam.pgm --lens cam.fxdlens --ss 2 --gray\n"
-    "  fxd-map render --y4m clip.y4m --frames 50 --chroma mpeg2 --src 1280x960\n"
-    "  fxd-map render -o kb.ppm --src 1920x1080 --fx 612.4 --fy 611.9 --skew 0.0021 \\\n"
-    "          --center 961.2,538.7 --dist kannala-brandt:0.0254,-0.0067,0.0011,-0.00012 \\\n"
-    "          --fov fit --proj equidistant\n"
-    "  fxd-map render -o wide.ppm --src 1920x1080 --proj equisolid --fov 190 --radius 1000\n"
-    "  fxd-map render -o tele.ppm --src 640x480 --proj rectilinear --focal 500 --fov 90\n"
-    "  fxd-map render -o like-cam.ppm --center auto --frame frame.png --fov 190\n"
-    "\n";
-
-enum { F_OUTPUT = 1, F_HELP, F_MOUNT, F_SS, F_GRAY, F_Y4M, F_FRAMES, F_CHROMA };
+enum { F_MOUNT = 1, F_SS, F_GRAY, F_Y4M, F_FRAMES, F_CHROMA };
 
 static const tool_flag render_flags[] = {
-    { "output", 'o', 1, F_OUTPUT }, { "help", 'h', 0, F_HELP },
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG,
     TOOL_LENS_FLAGS, { "mount", 0, 1, F_MOUNT }, { "ss", 0, 1, F_SS }, { "gray", 0, 0, F_GRAY },
     { "y4m", 0, 1, F_Y4M }, { "frames", 0, 1, F_FRAMES }, { "chroma", 0, 1, F_CHROMA },
     { NULL, 0, 0, 0 }
@@ -89,7 +43,6 @@ static int render_flag(void *ctx, int id, const char *v)
 {
     render_args *r = ctx;
     switch (id) {
-    case F_OUTPUT: r->out_path = v; return 0;
     case F_SS: return tool_parse_uint("--ss", v, 1, 16, &r->ss);
     case F_GRAY: r->gray = 1; return 0;
     case F_Y4M: r->y4m_path = v; return 0;
@@ -121,10 +74,8 @@ static int render_y4m(const char *path, const fxd_host_image *rgb, unsigned long
     memset(&hdr, 0, sizeof hdr);
     hdr.width = W;
     hdr.height = H;
-    hdr.fps_num = 25;
-    hdr.fps_den = 1;
-    hdr.aspect_num = 1;
-    hdr.aspect_den = 1;
+    hdr.fps_num = 25; /* 25 fps, square pixels, progressive */
+    hdr.fps_den = hdr.aspect_num = hdr.aspect_den = 1;
     hdr.interlace = 'p';
     hdr.chroma = chroma;
 
@@ -162,8 +113,8 @@ int map_render(int argc, char **argv, int first)
 {
     render_args r = { NULL, NULL, 3, 25, 0, 1, 0 };
     tool_lens_args la;
-    tool_cmd cmd = { "fxd-map", "fxd-map render", render_flags, F_HELP, map_print_help,
-                     help_render, { { render_flag, &r }, { tool_lens_group, &la } } };
+    tool_cmd cmd = { "fxd-map", "fxd-map render", render_flags, map_print_help, map_help_render,
+                     &r.out_path, NULL, { { render_flag, &r }, { tool_lens_group, &la } } };
     int rc, st;
     fxd_lens lens;
     fxd_lens_provenance prov;
@@ -173,11 +124,8 @@ int map_render(int argc, char **argv, int first)
     tool_lens_args_init(&la);
     if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
         return rc;
-    if (r.out_path == NULL && r.y4m_path == NULL)
-        return tool_usage("nothing to write: give -o IMAGE and/or --y4m FILE");
-    if (r.out_path != NULL && r.y4m_path != NULL && strcmp(r.out_path, "-") == 0 &&
-        strcmp(r.y4m_path, "-") == 0)
-        return tool_usage("-o and --y4m cannot both write to stdout");
+    if ((rc = map_two_outputs(r.out_path, "IMAGE", r.y4m_path, "--y4m", "FILE")) != 0)
+        return rc;
     if (r.out_path != NULL && tool_has_ext(r.out_path, ".png") && !fxd_png_available())
         return tool_usage("%s: this build has no PNG support; write .ppm or .pgm", r.out_path);
     if ((rc = tool_lens_build(&la, &lens, &prov)) != 0)

@@ -32,6 +32,7 @@
  */
 #include <errno.h>
 #include <fcntl.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -142,29 +143,20 @@ typedef struct header_ctx {
 
 static void header_token(void *ctx, char *tok)
 {
+    static const fake_num_key num_keys[] = {
+        { "interval_us=", offsetof(fake, interval_us) }, { "gap_at=", offsetof(fake, gap_at) },
+        { "gap=", offsetof(fake, gap) }, { "fail_at=", offsetof(fake, fail_at) },
+        { "errno=", offsetof(fake, fail_errno) }, { "stall_at=", offsetof(fake, stall_at) },
+        { NULL, 0 }
+    };
     header_ctx *hc = ctx;
     fake *f = hc->f;
-    unsigned a, b;
-    if (strncmp(tok, "formats=", 8) == 0) {
-        f->nfmts = fake_formats(tok + 8, f->fmts, f->nfmts, MAX_FMTS);
-    } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
-        f->w = a;
-        f->h = b;
-    } else if (strncmp(tok, "y4m=", 4) == 0) {
+    if (fake_format_token(tok, f->fmts, &f->nfmts, MAX_FMTS, &f->w, &f->h))
+        return;
+    if (strncmp(tok, "y4m=", 4) == 0)
         snprintf(hc->y4m, sizeof hc->y4m, "%s", tok + 4);
-    } else if (strncmp(tok, "interval_us=", 12) == 0) {
-        f->interval_us = atol(tok + 12);
-    } else if (strncmp(tok, "gap_at=", 7) == 0) {
-        f->gap_at = atol(tok + 7);
-    } else if (strncmp(tok, "gap=", 4) == 0) {
-        f->gap = atol(tok + 4);
-    } else if (strncmp(tok, "fail_at=", 8) == 0) {
-        f->fail_at = atol(tok + 8);
-    } else if (strncmp(tok, "errno=", 6) == 0) {
-        f->fail_errno = atol(tok + 6);
-    } else if (strncmp(tok, "stall_at=", 9) == 0) {
-        f->stall_at = atol(tok + 9);
-    }
+    else
+        fake_num_token(tok, num_keys, f);
 }
 
 static void *fake_init(int fd)

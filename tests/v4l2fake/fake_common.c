@@ -5,6 +5,7 @@
 
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -44,19 +45,41 @@ void fake_tokens(char *text, void (*fn)(void *ctx, char *tok), void *ctx)
     }
 }
 
-unsigned fake_formats(const char *list, uint32_t *fmts, unsigned n, unsigned max)
+int fake_format_token(const char *tok, uint32_t *fmts, unsigned *n, unsigned max, uint32_t *w,
+                      uint32_t *h)
 {
-    const char *q = list;
-    while (*q && n < max) {
-        size_t l = strcspn(q, ",");
-        uint32_t fc = fake_fourcc(q, l);
-        if (fc)
-            fmts[n++] = fc;
-        q += l;
-        if (*q == ',')
-            q++;
+    unsigned a, b;
+    if (strncmp(tok, "formats=", 8) == 0) {
+        const char *q = tok + 8;
+        while (*q && *n < max) {
+            size_t l = strcspn(q, ",");
+            uint32_t fc = fake_fourcc(q, l);
+            if (fc)
+                fmts[(*n)++] = fc;
+            q += l;
+            if (*q == ',')
+                q++;
+        }
+        return 1;
     }
-    return n;
+    if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
+        *w = a;
+        *h = b;
+        return 1;
+    }
+    return 0;
+}
+
+int fake_num_token(const char *tok, const fake_num_key *keys, void *obj)
+{
+    for (; keys->key != NULL; keys++) {
+        size_t n = strlen(keys->key);
+        if (strncmp(tok, keys->key, n) == 0) {
+            *(long *)(void *)((char *)obj + keys->offset) = atol(tok + n);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 int fake_has_fmt(const uint32_t *fmts, unsigned n, uint32_t fc)

@@ -32,9 +32,22 @@ char *fake_header(int fd, const char *magic, char *hdr);
  *  blanks, on lines separated by newlines. `text` is cut up. */
 void fake_tokens(char *text, void (*fn)(void *ctx, char *tok), void *ctx);
 
-/** "formats=NV12,YUYV,...": the known names appended to fmts (n of them
- *  so far, at most max; unknown names skipped). The new count. */
-unsigned fake_formats(const char *list, uint32_t *fmts, unsigned n, unsigned max);
+/** The header tokens both devices have: "formats=NV12,YUYV,..." appends
+ *  the known names to fmts (*n of them so far, at most max; unknown names
+ *  skipped), "size=WxH" sets *w and *h. 1 when tok was one of them. */
+int fake_format_token(const char *tok, uint32_t *fmts, unsigned *n, unsigned max, uint32_t *w,
+                      uint32_t *h);
+
+/** A header key with a number, "KEY=N": the key with its '=', and the
+ *  offset of the long it sets in the device's struct. */
+typedef struct fake_num_key {
+    const char *key;
+    size_t offset;
+} fake_num_key;
+
+/** When tok is "KEY=N" for one of keys (a NULL key ends them), the long
+ *  at obj + offset becomes N (atol): 1; else 0. */
+int fake_num_token(const char *tok, const fake_num_key *keys, void *obj);
 
 /** 1 when fc is one of fmts[n]. */
 int fake_has_fmt(const uint32_t *fmts, unsigned n, uint32_t fc);

@@ -40,6 +40,7 @@
  */
 #include <errno.h>
 #include <fcntl.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -95,24 +96,21 @@ static void geometry(const fakeout *f, uint32_t fc, uint32_t w, uint32_t h, size
 
 static void header_token(void *ctx, char *tok)
 {
+    static const fake_num_key num_keys[] = {
+        { "fail_at=", offsetof(fakeout, fail_at) }, { "errno=", offsetof(fakeout, fail_errno) },
+        { NULL, 0 }
+    };
     fakeout *f = ctx;
-    unsigned a, b;
-    if (strncmp(tok, "formats=", 8) == 0) {
-        f->nfmts = fake_formats(tok + 8, f->fmts, f->nfmts, MAX_FMTS);
-    } else if (sscanf(tok, "size=%ux%u", &a, &b) == 2) {
-        f->size_w = a;
-        f->size_h = b;
-    } else if (strncmp(tok, "pad=", 4) == 0) {
+    if (fake_format_token(tok, f->fmts, &f->nfmts, MAX_FMTS, &f->size_w, &f->size_h))
+        return;
+    if (strncmp(tok, "pad=", 4) == 0)
         f->pad = (uint32_t)atol(tok + 4) & ~1u;
-    } else if (strncmp(tok, "record=", 7) == 0) {
+    else if (strncmp(tok, "record=", 7) == 0)
         snprintf(f->record, sizeof f->record, "%s", tok + 7);
-    } else if (strcmp(tok, "caps=loopback") == 0) {
+    else if (strcmp(tok, "caps=loopback") == 0)
         f->loopback = 1;
-    } else if (strncmp(tok, "fail_at=", 8) == 0) {
-        f->fail_at = atol(tok + 8);
-    } else if (strncmp(tok, "errno=", 6) == 0) {
-        f->fail_errno = atol(tok + 6);
-    }
+    else
+        fake_num_token(tok, num_keys, f);
 }
 
 static void *fo_init(int fd)

@@ -2276,7 +2276,8 @@ static void test_exit_7_device(void **state)
 
 /* Exit 8: the device stops delivering frames after 1 (no timing asserted:
  * only the exit code, the message and the frame kept). --timeout 100, or
- * 1000 under a runner (an emulated frame can take 100 ms). */
+ * tr_slowdown() times that under a runner, where one emulated frame alone
+ * can use up the native deadline. */
 static void test_exit_8_stall(void **state)
 {
     char dev[TR_PATH_LEN + 128], ms[16], msg[64];

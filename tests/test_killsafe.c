@@ -48,7 +48,7 @@
 
 #define DEFAULT_SEED 20261212u
 #define DEFAULT_ROUNDS 100u   /* per writer */
-#define RUNNER_ROUNDS 40u     /* per writer, under $FXD_RUNNER (qemu: 10 to 50 times slower) */
+#define RUNNER_ROUNDS 40u     /* per writer, under $FXD_RUNNER: each round runs emulated */
 #define CUT_ROUNDS 24u
 
 /* The geometry: small enough for qemu, large enough that a kill can land

@@ -217,6 +217,33 @@ static int convert_length(const char *what, double v, fxd_calib_image_unit from,
 
 /* ---- Files ------------------------------------------------------------------- */
 
+/* ---- The photo's frame ------------------------------------------------------ */
+
+/* The flags of the photo's frame that every subcommand takes: --size and
+ * --pitch, and (solve, plane) --focal. Their ids are above the
+ * subcommands' own. */
+enum { F_FOCAL = 100, F_SIZE, F_PITCH };
+#define FRAME_FLAGS { "size", 0, 1, F_SIZE }, { "pitch", 0, 1, F_PITCH }
+#define FOCAL_FLAG { "focal", 0, 1, F_FOCAL }
+
+typedef struct frame_args {
+    double focal;                    /* --focal, 0: not given */
+    fxd_calib_image_unit focal_unit;
+    uint32_t w, h;                   /* --size, 0: not given */
+    double pitch;                    /* --pitch, mm per pixel, 0: not given */
+} frame_args;
+
+static int frame_flag(void *ctx, int id, const char *v)
+{
+    frame_args *fr = ctx;
+    switch (id) {
+    case F_FOCAL: return parse_length("--focal", v, &fr->focal, &fr->focal_unit);
+    case F_SIZE: return tool_parse_size("--size", v, &fr->w, &fr->h);
+    case F_PITCH: return parse_plain("--pitch", v, 1e-6, 10, &fr->pitch);
+    default: return -1;
+    }
+}
+
 static int read_text(const char *path, size_t max, char **out, size_t *len)
 {
     uint8_t *buf = NULL;
@@ -358,16 +385,13 @@ static void print_params(const photo *p, int m)
 typedef struct solve_args {
     const char *paths[2];
     unsigned nphotos;
-    double focal;
-    fxd_calib_image_unit focal_unit;
+    frame_args fr;            /* --focal, --size, --pitch */
     char *check_buf;
     char *check_ids[MAX_CHECK_IDS];
     unsigned ncheck;
     int method;
     const char *coeffs_out[2], *lens_out[2];
     unsigned ncoeffs, nlens;
-    uint32_t w, h;
-    double pitch;
     double lens_fov;          /* degrees, 0 default */
     int quiet;
 } solve_args;
@@ -382,11 +406,11 @@ static int photo_load(photo *p, const char *path, const solve_args *a, char **ch
     p->path = path;
     if ((rc = load_csv(path, &p->csv, FXD_CSV_POINTS)) != TOOL_EXIT_OK)
         return rc;
-    p->pitch = a->pitch > 0 ? a->pitch : p->csv.units.pitch;
-    if ((rc = convert_length("--focal", a->focal, a->focal_unit, p->csv.units.image, p->pitch,
+    p->pitch = a->fr.pitch > 0 ? a->fr.pitch : p->csv.units.pitch;
+    if ((rc = convert_length("--focal", a->fr.focal, a->fr.focal_unit, p->csv.units.image, p->pitch,
                              &p->f)) != 0)
         return rc;
-    if (p->csv.units.origin == FXD_ORIGIN_CORNER && a->w == 0)
+    if (p->csv.units.origin == FXD_ORIGIN_CORNER && a->fr.w == 0)
         return tool_usage("%s: origin=corner (pixel positions) needs --size WxH", path);
     p->ctl = malloc(p->csv.n * sizeof *p->ctl);
     p->chk = malloc(p->csv.n * sizeof *p->chk);
@@ -401,7 +425,7 @@ static int photo_load(photo *p, const char *path, const solve_args *a, char **ch
         pt.X = r->v[0];
         pt.Y = r->v[1];
         pt.Z = r->v[2];
-        photo_xz(&p->csv.units, a->w, a->h, r->v[3], r->v[4], &pt.x, &pt.z);
+        photo_xz(&p->csv.units, a->fr.w, a->fr.h, r->v[3], r->v[4], &pt.x, &pt.z);
         if (check) {
             p->chk_row[p->nchk] = r;
             p->chk[p->nchk++] = pt;
@@ -502,8 +526,8 @@ static int write_coeffs(const photo *p, int m, const solve_args *a, const char *
     cf.image = p->csv.units.image;
     cf.object = p->csv.units.object;
     cf.pitch = p->pitch;
-    cf.width = a->w;
-    cf.height = a->h;
+    cf.width = a->fr.w;
+    cf.height = a->fr.h;
     cf.points = (unsigned)p->nctl;
     cf.rms = p->res[m].rms;
     st = fxd_calib_coeffs_write(&cf, &text, &len);
@@ -534,10 +558,10 @@ static int write_lens(const photo *p, int m, const solve_args *a, const char *pa
     fov_deg = a->lens_fov > 0 ? a->lens_fov
                               : fmin(179.0, 2 * ceil(p->res[m].field_max * 180 / M_PI + 1));
     o.pitch = p->csv.units.image == FXD_IMAGE_UNIT_MM ? p->pitch : 1.0;
-    o.width = a->w;
-    o.height = a->h;
-    o.cx = ((double)a->w - 1) / 2;
-    o.cy = ((double)a->h - 1) / 2;
+    o.width = a->fr.w;
+    o.height = a->fr.h;
+    o.cx = ((double)a->fr.w - 1) / 2;
+    o.cy = ((double)a->fr.h - 1) / 2;
     o.fov = fov_deg * M_PI / 180;
     st = fxd_calib_to_lens(&p->res[m].c, &o, &lens, &fit, &e);
     if (st == FXD_E_NOMEM)
@@ -625,97 +649,77 @@ static int check_3d(photo *ph, int m, double mxyz[3], double est[3], unsigned *c
     return TOOL_EXIT_OK;
 }
 
+enum { S_CHECK = 1, S_METHOD, S_COEFFS, S_LENS, S_FOV, S_QUIET };
+
+static const tool_flag solve_flags[] = {
+    FOCAL_FLAG, { "check", 0, 1, S_CHECK }, { "method", 0, 1, S_METHOD },
+    { "coeffs-out", 0, 1, S_COEFFS }, { "lens-out", 0, 1, S_LENS }, FRAME_FLAGS,
+    { "lens-fov", 0, 1, S_FOV }, { "quiet", 'q', 0, S_QUIET }, TOOL_HELP_FLAG,
+    { NULL, 0, 0, 0 }
+};
+
+static const char *const solve_methods[] = { "fdlt", "fddlt", "fddlt-photo", NULL };
+
+/* solve's own flags. */
+static int solve_flag(void *ctx, int id, const char *v)
+{
+    solve_args *a = ctx;
+    char *t;
+    switch (id) {
+    case S_CHECK:
+        free(a->check_buf);
+        a->check_buf = strdup(v);
+        if (!a->check_buf)
+            return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
+        a->ncheck = 0;
+        for (t = strtok(a->check_buf, ","); t; t = strtok(NULL, ",")) {
+            if (a->ncheck == MAX_CHECK_IDS)
+                return tool_usage("--check: more than %d ids", MAX_CHECK_IDS);
+            a->check_ids[a->ncheck++] = t;
+        }
+        if (a->ncheck == 0)
+            return tool_usage("--check: no ids in '%s'", v);
+        return 0;
+    case S_METHOD: return tool_parse_index("--method", v, solve_methods, &a->method);
+    case S_COEFFS:
+        if (a->ncoeffs == 2)
+            return tool_usage("--coeffs-out: at most one a photo (two)");
+        a->coeffs_out[a->ncoeffs++] = v;
+        return 0;
+    case S_LENS:
+        if (a->nlens == 2)
+            return tool_usage("--lens-out: at most one a photo (two)");
+        a->lens_out[a->nlens++] = v;
+        return 0;
+    case S_FOV: return parse_plain("--lens-fov", v, 1, 179, &a->lens_fov);
+    case S_QUIET: a->quiet = 1; return 0;
+    default: return -1;
+    }
+}
+
 static int cmd_solve(int argc, char **argv, int first)
 {
-    enum { F_FOCAL = 1, F_CHECK, F_METHOD, F_COEFFS, F_LENS, F_SIZE, F_PITCH, F_FOV, F_QUIET, F_HELP };
-    static const tool_flag flags[] = {
-        { "focal", 0, 1, F_FOCAL }, { "check", 0, 1, F_CHECK }, { "method", 0, 1, F_METHOD },
-        { "coeffs-out", 0, 1, F_COEFFS }, { "lens-out", 0, 1, F_LENS }, { "size", 0, 1, F_SIZE },
-        { "pitch", 0, 1, F_PITCH }, { "lens-fov", 0, 1, F_FOV }, { "quiet", 'q', 0, F_QUIET },
-        { "help", 'h', 0, F_HELP }, { NULL, 0, 0, 0 }
-    };
-    static const char *const methods[] = { "fdlt", "fddlt", "fddlt-photo", NULL };
     solve_args a;
-    tool_args ta;
+    tool_paths_arg photos = { a.paths, &a.nphotos, 2,
+                              "at most two photos (CSV files), not '%s' as well" };
+    tool_cmd cmd = { "fxd-calib", "fxd-calib solve", solve_flags, print_help, help_solve, NULL,
+                     NULL,
+                     { { solve_flag, &a }, { frame_flag, &a.fr }, { tool_paths_group, &photos } } };
     photo ph[2];
-    const char *v;
-    int id, rc = TOOL_EXIT_OK, k, mlist[NMETHODS], nm = 0;
+    int rc = TOOL_EXIT_OK, k, mlist[NMETHODS], nm = 0;
     unsigned i;
     memset(&a, 0, sizeof a);
     memset(ph, 0, sizeof ph);
     a.method = FXD_CALIB_FDDLT;
-    tool_set_name("fxd-calib", "fxd-calib solve");
-    tool_args_init(&ta, argc, argv, first);
-    while ((id = tool_args_next(&ta, flags, &v)) != TOOL_ARG_END) {
-        switch (id) {
-        case TOOL_ARG_BAD:
-            return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL:
-            if (a.nphotos == 2)
-                return tool_usage("at most two photos (CSV files), not '%s' as well", v);
-            a.paths[a.nphotos++] = v;
-            break;
-        case F_HELP:
-            print_help(help_solve);
-            return TOOL_EXIT_OK;
-        case F_FOCAL:
-            if ((rc = parse_length("--focal", v, &a.focal, &a.focal_unit)) != 0)
-                return rc;
-            break;
-        case F_CHECK: {
-            char *t;
-            free(a.check_buf);
-            a.check_buf = strdup(v);
-            if (!a.check_buf)
-                return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
-            a.ncheck = 0;
-            for (t = strtok(a.check_buf, ","); t; t = strtok(NULL, ",")) {
-                if (a.ncheck == MAX_CHECK_IDS)
-                    return tool_usage("--check: more than %d ids", MAX_CHECK_IDS);
-                a.check_ids[a.ncheck++] = t;
-            }
-            if (a.ncheck == 0)
-                return tool_usage("--check: no ids in '%s'", v);
-            break;
-        }
-        case F_METHOD:
-            if ((a.method = tool_parse_choice("--method", v, methods)) < 0)
-                return TOOL_EXIT_USAGE;
-            break;
-        case F_COEFFS:
-            if (a.ncoeffs == 2)
-                return tool_usage("--coeffs-out: at most one a photo (two)");
-            a.coeffs_out[a.ncoeffs++] = v;
-            break;
-        case F_LENS:
-            if (a.nlens == 2)
-                return tool_usage("--lens-out: at most one a photo (two)");
-            a.lens_out[a.nlens++] = v;
-            break;
-        case F_SIZE:
-            if ((rc = tool_parse_size("--size", v, &a.w, &a.h)) != 0)
-                return rc;
-            break;
-        case F_PITCH:
-            if ((rc = parse_plain("--pitch", v, 1e-6, 10, &a.pitch)) != 0)
-                return rc;
-            break;
-        case F_FOV:
-            if ((rc = parse_plain("--lens-fov", v, 1, 179, &a.lens_fov)) != 0)
-                return rc;
-            break;
-        case F_QUIET:
-            a.quiet = 1;
-            break;
-        }
-    }
+    if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
+        return rc;
     if (a.nphotos == 0)
         return tool_usage("no photo: give the control points' CSV file");
-    if (!(a.focal > 0))
+    if (!(a.fr.focal > 0))
         return tool_usage("--focal is required (e.g. --focal 7.5mm)");
     if (a.ncoeffs > a.nphotos || a.nlens > a.nphotos)
         return tool_usage("more --coeffs-out or --lens-out files than photos");
-    if (a.nlens > 0 && a.w == 0)
+    if (a.nlens > 0 && a.fr.w == 0)
         return tool_usage("--lens-out needs --size WxH (the frame in pixels)");
 
     for (i = 0; i < a.nphotos; i++)
@@ -856,76 +860,71 @@ static int load_coeffs(const char *path, fxd_calib_coeffs_file *cf)
     return TOOL_EXIT_OK;
 }
 
+enum { I_SIGMA = 1 };
+
+static const tool_flag intersect_flags[] = {
+    TOOL_OUTPUT_FLAG, { "sigma", 0, 1, I_SIGMA }, FRAME_FLAGS, TOOL_HELP_FLAG,
+    { NULL, 0, 0, 0 }
+};
+
+typedef struct intersect_args {
+    const char *pos[3], *out;        /* the two coefficient files, the matches; -o */
+    unsigned npos;
+    double sigma;
+    fxd_calib_image_unit sigma_unit;
+    frame_args fr;                   /* --size, --pitch */
+} intersect_args;
+
+static int intersect_flag(void *ctx, int id, const char *v)
+{
+    intersect_args *ia = ctx;
+    if (id != I_SIGMA)
+        return -1;
+    return parse_length("--sigma", v, &ia->sigma, &ia->sigma_unit);
+}
+
 static int cmd_intersect(int argc, char **argv, int first)
 {
-    enum { F_OUT = 1, F_SIGMA, F_SIZE, F_PITCH, F_HELP };
-    static const tool_flag flags[] = {
-        { "output", 'o', 1, F_OUT }, { "sigma", 0, 1, F_SIGMA }, { "size", 0, 1, F_SIZE },
-        { "pitch", 0, 1, F_PITCH }, { "help", 'h', 0, F_HELP }, { NULL, 0, 0, 0 }
-    };
-    const char *pos[3], *out = "-", *v;
-    unsigned npos = 0, k;
-    double sigma = 0, pitch = 0, conv[2][3]; /* per photo: scale, centre x, centre z */
-    fxd_calib_image_unit sigma_unit = FXD_IMAGE_UNIT_NONE;
-    uint32_t w = 0, h = 0;
+    intersect_args ia;
+    tool_paths_arg pos = { ia.pos, &ia.npos, 3, "too many arguments: '%s'" };
+    tool_cmd cmd = { "fxd-calib", "fxd-calib intersect", intersect_flags, print_help,
+                     help_intersect, &ia.out, NULL,
+                     { { intersect_flag, &ia }, { frame_flag, &ia.fr },
+                       { tool_paths_group, &pos } } };
+    unsigned k;
+    double conv[2][3]; /* per photo: scale, centre x, centre z */
     fxd_calib_coeffs_file cf[2];
     fxd_calib_csv csv;
-    tool_args ta;
     tbuf tb;
-    int id, rc;
+    int rc;
     size_t i;
-    tool_set_name("fxd-calib", "fxd-calib intersect");
-    tool_args_init(&ta, argc, argv, first);
-    while ((id = tool_args_next(&ta, flags, &v)) != TOOL_ARG_END) {
-        switch (id) {
-        case TOOL_ARG_BAD:
-            return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL:
-            if (npos == 3)
-                return tool_usage("too many arguments: '%s'", v);
-            pos[npos++] = v;
-            break;
-        case F_HELP:
-            print_help(help_intersect);
-            return TOOL_EXIT_OK;
-        case F_OUT:
-            out = v;
-            break;
-        case F_SIGMA:
-            if ((rc = parse_length("--sigma", v, &sigma, &sigma_unit)) != 0)
-                return rc;
-            break;
-        case F_SIZE:
-            if ((rc = tool_parse_size("--size", v, &w, &h)) != 0)
-                return rc;
-            break;
-        case F_PITCH:
-            if ((rc = parse_plain("--pitch", v, 1e-6, 10, &pitch)) != 0)
-                return rc;
-            break;
-        }
-    }
-    if (npos != 3)
+    memset(&ia, 0, sizeof ia);
+    ia.out = "-";
+    if (!tool_cmd_args(&cmd, argc, argv, first, &rc))
+        return rc;
+    if (ia.npos != 3)
         return tool_usage("give two coefficient files and the matched points' CSV");
     for (k = 0; k < 2; k++)
-        if ((rc = load_coeffs(pos[k], &cf[k])) != TOOL_EXIT_OK)
+        if ((rc = load_coeffs(ia.pos[k], &cf[k])) != TOOL_EXIT_OK)
             return rc;
     if (cf[0].object != cf[1].object)
         return tool_fail(TOOL_EXIT_MISMATCH, "%s is in %s and %s in %s: calibrate both photos "
-                         "with one object unit", pos[0], fxd_calib_object_unit_name(cf[0].object),
-                         pos[1], fxd_calib_object_unit_name(cf[1].object));
-    if ((rc = load_csv(pos[2], &csv, FXD_CSV_MATCHES)) != TOOL_EXIT_OK)
+                         "with one object unit", ia.pos[0],
+                         fxd_calib_object_unit_name(cf[0].object), ia.pos[1],
+                         fxd_calib_object_unit_name(cf[1].object));
+    if ((rc = load_csv(ia.pos[2], &csv, FXD_CSV_MATCHES)) != TOOL_EXIT_OK)
         return rc;
     /* x_coeffs = scale * (x_csv - centre) */
     for (k = 0; k < 2; k++) {
-        double p = pitch > 0 ? pitch : csv.units.pitch > 0 ? csv.units.pitch : cf[k].pitch;
-        uint32_t fw = w ? w : cf[k].width, fh = w ? h : cf[k].height;
+        double p = ia.fr.pitch > 0 ? ia.fr.pitch
+                   : csv.units.pitch > 0 ? csv.units.pitch : cf[k].pitch;
+        uint32_t fw = ia.fr.w ? ia.fr.w : cf[k].width, fh = ia.fr.w ? ia.fr.h : cf[k].height;
         conv[k][1] = conv[k][2] = 0;
         if (csv.units.origin == FXD_ORIGIN_CORNER) {
             if (fw == 0) {
                 fxd_calib_csv_free(&csv);
                 return tool_usage("%s: origin=corner needs the frame size (--size, or image_size "
-                                  "in %s)", pos[2], pos[k]);
+                                  "in %s)", ia.pos[2], ia.pos[k]);
             }
             conv[k][1] = ((double)fw - 1) / 2;
             conv[k][2] = ((double)fh - 1) / 2;
@@ -934,23 +933,24 @@ static int cmd_intersect(int argc, char **argv, int first)
             conv[k][0] = 1;
         } else if (!(p > 0)) {
             fxd_calib_csv_free(&csv);
-            return tool_usage("%s is in %s and %s in %s: give the pixel pitch (--pitch)", pos[2],
-                              fxd_calib_image_unit_name(csv.units.image), pos[k],
+            return tool_usage("%s is in %s and %s in %s: give the pixel pitch (--pitch)", ia.pos[2],
+                              fxd_calib_image_unit_name(csv.units.image), ia.pos[k],
                               fxd_calib_image_unit_name(cf[k].image));
         } else {
             conv[k][0] = csv.units.image == FXD_IMAGE_UNIT_PX ? p : 1 / p;
         }
     }
-    if (sigma > 0 && (rc = convert_length("--sigma", sigma, sigma_unit, cf[0].image,
-                                          pitch > 0 ? pitch : cf[0].pitch, &sigma)) != 0) {
+    if (ia.sigma > 0 &&
+        (rc = convert_length("--sigma", ia.sigma, ia.sigma_unit, cf[0].image,
+                             ia.fr.pitch > 0 ? ia.fr.pitch : cf[0].pitch, &ia.sigma)) != 0) {
         fxd_calib_csv_free(&csv);
         return rc;
     }
     memset(&tb, 0, sizeof tb);
-    tbuf_printf(&tb, "# fxd-calib intersect: %s, %s (docs/calib.md); s0 in %s\n", pos[0], pos[1],
-              fxd_calib_image_unit_name(cf[0].image));
+    tbuf_printf(&tb, "# fxd-calib intersect: %s, %s (docs/calib.md); s0 in %s\n", ia.pos[0],
+                ia.pos[1], fxd_calib_image_unit_name(cf[0].image));
     tbuf_printf(&tb, "# units: object=%s\nid,X,Y,Z,m_X,m_Y,m_Z,s0\n",
-              fxd_calib_object_unit_name(cf[0].object));
+                fxd_calib_object_unit_name(cf[0].object));
     for (i = 0; i < csv.n; i++) {
         const fxd_calib_row *r = &csv.rows[i];
         const fxd_calib_coeffs *cs[2] = { &cf[0].c, &cf[1].c };
@@ -962,25 +962,25 @@ static int cmd_intersect(int argc, char **argv, int first)
             xz[2 * k] = conv[k][0] * (r->v[2 * k] - conv[k][1]);
             xz[2 * k + 1] = conv[k][0] * (r->v[2 * k + 1] - conv[k][2]);
         }
-        st = fxd_calib_intersect(cs, 2, xz, sigma, &o, &e);
+        st = fxd_calib_intersect(cs, 2, xz, ia.sigma, &o, &e);
         if (st != FXD_OK) {
-            rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: point %s: %s", pos[2], r->line, r->id,
+            rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: point %s: %s", ia.pos[2], r->line, r->id,
                            e.message);
             tbuf_free(&tb);
             fxd_calib_csv_free(&csv);
             return rc;
         }
         tbuf_printf(&tb, "%s,%.10g,%.10g,%.10g,%.6g,%.6g,%.6g,%.6g\n", r->id, o.X[0], o.X[1],
-                  o.X[2], o.m[0], o.m[1], o.m[2], o.sigma0);
+                    o.X[2], o.m[0], o.m[1], o.m[2], o.sigma0);
     }
     if (tb.bad) {
         tbuf_free(&tb);
         fxd_calib_csv_free(&csv);
         return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
     }
-    rc = tool_write_file(out, tb.p, tb.len);
-    if (rc == TOOL_EXIT_OK && strcmp(out, "-") != 0)
-        fprintf(stderr, "fxd-calib: wrote %s: %zu points\n", out, csv.n);
+    rc = tool_write_file(ia.out, tb.p, tb.len);
+    if (rc == TOOL_EXIT_OK && strcmp(ia.out, "-") != 0)
+        fprintf(stderr, "fxd-calib: wrote %s: %zu points\n", ia.out, csv.n);
     tbuf_free(&tb);
     fxd_calib_csv_free(&csv);
     return rc;
@@ -988,139 +988,124 @@ static int cmd_intersect(int argc, char **argv, int first)
 
 /* ---- plane ---------------------------------------------------------------------- */
 
+enum { P_LENS = 1, P_SCALE, P_PIXEL, P_EXTENT, P_FRAC };
+
+static const tool_flag plane_flags[] = {
+    FOCAL_FLAG, FRAME_FLAGS, { "lens", 0, 1, P_LENS }, TOOL_OUTPUT_FLAG,
+    { "scale", 0, 1, P_SCALE }, { "pixel", 0, 1, P_PIXEL }, { "extent", 0, 1, P_EXTENT },
+    { "frac", 0, 1, P_FRAC }, TOOL_HELP_FLAG, { NULL, 0, 0, 0 }
+};
+
+typedef struct plane_args {
+    const char *path, *lens_path, *out; /* the segments CSV, --lens, -o */
+    double scale, pixel_mm, ext[4];
+    unsigned long frac;
+    int have_extent;
+    frame_args fr;                      /* --focal, --size, --pitch */
+} plane_args;
+
+static int plane_flag(void *ctx, int id, const char *v)
+{
+    plane_args *pa = ctx;
+    const char *p = v;
+    int k;
+    switch (id) {
+    case P_LENS: pa->lens_path = v; return 0;
+    case P_SCALE:
+        if (strncmp(v, "1:", 2) == 0)
+            p = v + 2;
+        return parse_plain("--scale", p, 1e-3, 1e7, &pa->scale);
+    case P_PIXEL: return parse_plain("--pixel", v, 1e-4, 100, &pa->pixel_mm);
+    case P_EXTENT:
+        for (k = 0; k < 4; k++) {
+            const char *rest;
+            if (num_prefix(p, &rest, &pa->ext[k]) != 0 || (k < 3 ? *rest != ',' : *rest != 0))
+                return tool_usage("--extent: '%s' is not U0,V0,U1,V1", v);
+            p = rest + 1;
+        }
+        if (!(pa->ext[2] > pa->ext[0]) || !(pa->ext[3] > pa->ext[1]))
+            return tool_usage("--extent: U1 must exceed U0 and V1 exceed V0");
+        pa->have_extent = 1;
+        return 0;
+    case P_FRAC: return tool_parse_uint("--frac", v, 5, 8, &pa->frac);
+    default: return -1;
+    }
+}
+
 static int cmd_plane(int argc, char **argv, int first)
 {
-    enum { F_FOCAL = 1, F_SIZE, F_PITCH, F_LENS, F_OUT, F_SCALE, F_PIXEL, F_EXTENT, F_FRAC, F_HELP };
-    static const tool_flag flags[] = {
-        { "focal", 0, 1, F_FOCAL }, { "size", 0, 1, F_SIZE }, { "pitch", 0, 1, F_PITCH },
-        { "lens", 0, 1, F_LENS }, { "output", 'o', 1, F_OUT }, { "scale", 0, 1, F_SCALE },
-        { "pixel", 0, 1, F_PIXEL }, { "extent", 0, 1, F_EXTENT }, { "frac", 0, 1, F_FRAC },
-        { "help", 'h', 0, F_HELP }, { NULL, 0, 0, 0 }
-    };
-    const char *path = NULL, *lens_path = NULL, *out = NULL, *v;
-    double focal = 0, pitch = 0, scale = 200, pixel_mm = 0.1, ext[4] = { 0, 0, 0, 0 }, f, fpx;
+    plane_args pa;
+    unsigned npaths = 0;
+    tool_paths_arg segs_csv = { &pa.path, &npaths, 1, "one segments CSV, not '%s' as well" };
+    tool_cmd tc = { "fxd-calib", "fxd-calib plane", plane_flags, print_help, help_plane,
+                    &pa.out, NULL,
+                    { { plane_flag, &pa }, { frame_flag, &pa.fr },
+                      { tool_paths_group, &segs_csv } } };
+    double f, fpx;
     double ppx; /* image unit per pixel */
-    fxd_calib_image_unit focal_unit = FXD_IMAGE_UNIT_NONE;
-    uint32_t w = 0, h = 0, ow, oh;
-    unsigned long frac = 8;
-    int have_extent = 0, id, rc, st;
+    uint32_t ow, oh;
+    int rc, st;
     fxd_calib_csv csv;
     fxd_lens lens;
     fxd_plane_segment *segs = NULL;
     fxd_plane_result res;
     fxd_calib_error e;
     double *resid = NULL, step, mpu;
-    tool_args ta;
     size_t i;
-    tool_set_name("fxd-calib", "fxd-calib plane");
-    tool_args_init(&ta, argc, argv, first);
-    while ((id = tool_args_next(&ta, flags, &v)) != TOOL_ARG_END) {
-        switch (id) {
-        case TOOL_ARG_BAD:
-            return TOOL_EXIT_USAGE;
-        case TOOL_ARG_POSITIONAL:
-            if (path)
-                return tool_usage("one segments CSV, not '%s' as well", v);
-            path = v;
-            break;
-        case F_HELP:
-            print_help(help_plane);
-            return TOOL_EXIT_OK;
-        case F_FOCAL:
-            if ((rc = parse_length("--focal", v, &focal, &focal_unit)) != 0)
-                return rc;
-            break;
-        case F_SIZE:
-            if ((rc = tool_parse_size("--size", v, &w, &h)) != 0)
-                return rc;
-            break;
-        case F_PITCH:
-            if ((rc = parse_plain("--pitch", v, 1e-6, 10, &pitch)) != 0)
-                return rc;
-            break;
-        case F_LENS:
-            lens_path = v;
-            break;
-        case F_OUT:
-            out = v;
-            break;
-        case F_SCALE: {
-            const char *rest = v;
-            if (strncmp(v, "1:", 2) == 0)
-                rest = v + 2;
-            if ((rc = parse_plain("--scale", rest, 1e-3, 1e7, &scale)) != 0)
-                return rc;
-            break;
-        }
-        case F_PIXEL:
-            if ((rc = parse_plain("--pixel", v, 1e-4, 100, &pixel_mm)) != 0)
-                return rc;
-            break;
-        case F_EXTENT: {
-            const char *p = v;
-            int k;
-            for (k = 0; k < 4; k++) {
-                const char *rest;
-                if (num_prefix(p, &rest, &ext[k]) != 0 || (k < 3 ? *rest != ',' : *rest != 0))
-                    return tool_usage("--extent: '%s' is not U0,V0,U1,V1", v);
-                p = rest + 1;
-            }
-            if (!(ext[2] > ext[0]) || !(ext[3] > ext[1]))
-                return tool_usage("--extent: U1 must exceed U0 and V1 exceed V0");
-            have_extent = 1;
-            break;
-        }
-        case F_FRAC:
-            if ((rc = tool_parse_uint("--frac", v, 5, 8, &frac)) != 0)
-                return rc;
-            break;
-        }
-    }
-    if (!path)
-        return tool_usage("no segments CSV");
-    if (w == 0 && !lens_path)
-        return tool_usage("--size WxH (the photo's frame) is required");
-    if (!lens_path && !(focal > 0))
-        return tool_usage("--focal is required (or --lens)");
-    if ((rc = load_csv(path, &csv, FXD_CSV_SEGMENTS)) != TOOL_EXIT_OK)
+    memset(&pa, 0, sizeof pa);
+    pa.scale = 200;
+    pa.pixel_mm = 0.1;
+    pa.frac = 8;
+    if (!tool_cmd_args(&tc, argc, argv, first, &rc))
         return rc;
-    if (pitch == 0)
-        pitch = csv.units.pitch;
+    if (!pa.path)
+        return tool_usage("no segments CSV");
+    if (pa.fr.w == 0 && !pa.lens_path)
+        return tool_usage("--size WxH (the photo's frame) is required");
+    if (!pa.lens_path && !(pa.fr.focal > 0))
+        return tool_usage("--focal is required (or --lens)");
+    if ((rc = load_csv(pa.path, &csv, FXD_CSV_SEGMENTS)) != TOOL_EXIT_OK)
+        return rc;
+    if (pa.fr.pitch == 0)
+        pa.fr.pitch = csv.units.pitch;
     /* the lens: from a file, or the sphere model (orthographic, nominal centre) */
-    if (lens_path) {
+    if (pa.lens_path) {
         char *text = NULL;
         size_t len = 0;
         fxd_text_error te;
-        if ((rc = read_text(lens_path, FXD_LENSFILE_MAX_LEN, &text, &len)) != TOOL_EXIT_OK)
+        if ((rc = read_text(pa.lens_path, FXD_LENSFILE_MAX_LEN, &text, &len)) != TOOL_EXIT_OK)
             goto done_csv;
         st = fxd_lensfile_parse(text, len, &lens, NULL, &te);
         free(text);
         if (st != FXD_OK) {
-            rc = tool_fail(tool_exit_for_input(st), "%s: line %u: %s", lens_path, te.line, te.message);
+            rc = tool_fail(tool_exit_for_input(st), "%s: line %u: %s", pa.lens_path, te.line,
+                           te.message);
             goto done_csv;
         }
-        if (w && (w != lens.width || h != lens.height)) {
-            rc = tool_fail(TOOL_EXIT_MISMATCH, "--size %ux%u but %s is for %ux%u", (unsigned)w,
-                           (unsigned)h, lens_path, (unsigned)lens.width, (unsigned)lens.height);
+        if (pa.fr.w && (pa.fr.w != lens.width || pa.fr.h != lens.height)) {
+            rc = tool_fail(TOOL_EXIT_MISMATCH, "--size %ux%u but %s is for %ux%u",
+                           (unsigned)pa.fr.w, (unsigned)pa.fr.h, pa.lens_path,
+                           (unsigned)lens.width, (unsigned)lens.height);
             goto done_csv;
         }
-        w = lens.width;
-        h = lens.height;
+        pa.fr.w = lens.width;
+        pa.fr.h = lens.height;
     }
-    ppx = csv.units.image == FXD_IMAGE_UNIT_MM ? pitch : 1.0;
-    if (csv.units.image == FXD_IMAGE_UNIT_MM && !(pitch > 0)) {
+    ppx = csv.units.image == FXD_IMAGE_UNIT_MM ? pa.fr.pitch : 1.0;
+    if (csv.units.image == FXD_IMAGE_UNIT_MM && !(pa.fr.pitch > 0)) {
         rc = tool_usage("%s has photo coordinates in mm: give the pixel pitch (pitch= or --pitch)",
-                        path);
+                        pa.path);
         goto done_csv;
     }
-    if (!lens_path) {
-        if ((rc = convert_length("--focal", focal, focal_unit, csv.units.image, pitch, &f)) != 0)
+    if (!pa.lens_path) {
+        if ((rc = convert_length("--focal", pa.fr.focal, pa.fr.focal_unit, csv.units.image,
+                                 pa.fr.pitch, &f)) != 0)
             goto done_csv;
         fpx = f / ppx;
-        st = fxd_lens_init(&lens, FXD_PROJ_ORTHOGRAPHIC, w, h, ((double)w - 1) / 2,
-                           ((double)h - 1) / 2, fpx, M_PI);
+        st = fxd_lens_init(&lens, FXD_PROJ_ORTHOGRAPHIC, pa.fr.w, pa.fr.h,
+                           ((double)pa.fr.w - 1) / 2, ((double)pa.fr.h - 1) / 2, fpx, M_PI);
         if (st != FXD_OK) {
-            rc = tool_usage("--focal %g: no lens (%s)", focal, fxd_status_str(st));
+            rc = tool_usage("--focal %g: no lens (%s)", pa.fr.focal, fxd_status_str(st));
             goto done_csv;
         }
     }
@@ -1137,13 +1122,13 @@ static int cmd_plane(int argc, char **argv, int first)
         segs[i].length = r->v[0];
         for (k = 0; k < 2; k++) {
             double xp = 0, zp = 0, sx, sy, *ray = k ? segs[i].b : segs[i].a;
-            photo_xz(&csv.units, w, h, r->v[1 + 2 * k], r->v[2 + 2 * k], &xp, &zp);
-            sx = ((double)w - 1) / 2 + xp / ppx;
-            sy = ((double)h - 1) / 2 + zp / ppx;
+            photo_xz(&csv.units, pa.fr.w, pa.fr.h, r->v[1 + 2 * k], r->v[2 + 2 * k], &xp, &zp);
+            sx = ((double)pa.fr.w - 1) / 2 + xp / ppx;
+            sy = ((double)pa.fr.h - 1) / 2 + zp / ppx;
             if (!fxd_lens_unproject(&lens, sx, sy, ray)) {
                 rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: segment %s: end %d (pixel %.6g, %.6g) "
                                "has no ray in the lens (outside its field or the sphere)",
-                               path, r->line, r->id, k + 1, sx, sy);
+                               pa.path, r->line, r->id, k + 1, sx, sy);
                 goto done;
             }
         }
@@ -1155,17 +1140,17 @@ static int cmd_plane(int argc, char **argv, int first)
     }
     if (st != FXD_OK) {
         if (e.index >= 0)
-            rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: segment %s: %s", path,
+            rc = tool_fail(TOOL_EXIT_INPUT, "%s: line %u: segment %s: %s", pa.path,
                            csv.rows[e.index].line, csv.rows[e.index].id, e.message);
         else
-            rc = tool_fail(TOOL_EXIT_INPUT, "%s: %s", path, e.message);
+            rc = tool_fail(TOOL_EXIT_INPUT, "%s: %s", pa.path, e.message);
         goto done;
     }
     {
         const char *ou = fxd_calib_object_unit_name(csv.units.object);
         printf("plane from %zu segments of %s: distance %.6g %s (+- %.3g), phi %.4f deg (+- %.3g), "
                "omega %.4f deg (+- %.3g); rms length residual %.4g %s, %u iterations\n",
-               csv.n, path, res.pose.d, ou, res.sigma[0], res.pose.phi * 180 / M_PI,
+               csv.n, pa.path, res.pose.d, ou, res.sigma[0], res.pose.phi * 180 / M_PI,
                res.sigma[1] * 180 / M_PI, res.pose.omega * 180 / M_PI, res.sigma[2] * 180 / M_PI,
                res.rms, ou, res.iterations);
         printf("  %-10s %-4s %12s %12s %12s %10s\n", "id", "kind", "known", "measured", "residual",
@@ -1187,37 +1172,39 @@ static int cmd_plane(int argc, char **argv, int first)
                    segs[i].kind == FXD_SEG_H ? "h" : segs[i].kind == FXD_SEG_V ? "v" : "any",
                    segs[i].length, segs[i].length + resid[i], resid[i],
                    segs[i].kind == FXD_SEG_ANY ? 0.0 : tilt * 180 / M_PI);
-            if (!have_extent) {
+            if (!pa.have_extent) {
                 double u0 = fmin(ua, ub), u1 = fmax(ua, ub), v0 = fmin(va, vb), v1 = fmax(va, vb);
                 if (i == 0) {
-                    ext[0] = u0;
-                    ext[1] = v0;
-                    ext[2] = u1;
-                    ext[3] = v1;
+                    pa.ext[0] = u0;
+                    pa.ext[1] = v0;
+                    pa.ext[2] = u1;
+                    pa.ext[3] = v1;
                 } else {
-                    ext[0] = fmin(ext[0], u0);
-                    ext[1] = fmin(ext[1], v0);
-                    ext[2] = fmax(ext[2], u1);
-                    ext[3] = fmax(ext[3], v1);
+                    pa.ext[0] = fmin(pa.ext[0], u0);
+                    pa.ext[1] = fmin(pa.ext[1], v0);
+                    pa.ext[2] = fmax(pa.ext[2], u1);
+                    pa.ext[3] = fmax(pa.ext[3], v1);
                 }
             }
         }
     }
-    if (!out) {
+    if (!pa.out) {
         rc = TOOL_EXIT_OK;
         goto done;
     }
-    if (!have_extent) {
-        double mu = 0.05 * (ext[2] - ext[0]), mv = 0.05 * (ext[3] - ext[1]), m = fmax(mu, mv);
-        ext[0] -= m;
-        ext[2] += m;
-        ext[1] -= m;
-        ext[3] += m;
+    if (!pa.have_extent) {
+        double mu = 0.05 * (pa.ext[2] - pa.ext[0]), mv = 0.05 * (pa.ext[3] - pa.ext[1]);
+        double m = fmax(mu, mv);
+        pa.ext[0] -= m;
+        pa.ext[2] += m;
+        pa.ext[1] -= m;
+        pa.ext[3] += m;
     }
     mpu = fxd_calib_object_unit_metres(csv.units.object);
-    step = scale * pixel_mm * 1e-3 / mpu; /* object units per view pixel */
+    step = pa.scale * pa.pixel_mm * 1e-3 / mpu; /* object units per view pixel */
     {
-        double fw = ceil((ext[2] - ext[0]) / step - 1e-9), fh = ceil((ext[3] - ext[1]) / step - 1e-9);
+        double fw = ceil((pa.ext[2] - pa.ext[0]) / step - 1e-9);
+        double fh = ceil((pa.ext[3] - pa.ext[1]) / step - 1e-9);
         if (!(fw >= 1 && fh >= 1 && fw <= FXD_MAX_DIM && fh <= FXD_MAX_DIM)) {
             rc = tool_usage("the view would be %.0fx%.0f pixels (1..%u each): change --scale, "
                             "--pixel or --extent", fw, fh, (unsigned)FXD_MAX_DIM);
@@ -1235,8 +1222,8 @@ static int cmd_plane(int argc, char **argv, int first)
         fxd_map map;
         pv.lens = &lens;
         pv.pose = res.pose;
-        pv.u0 = ext[0];
-        pv.v0 = ext[3];
+        pv.u0 = pa.ext[0];
+        pv.v0 = pa.ext[3];
         pv.step = step;
         snprintf(text, sizeof text,
                  "tool: fxd-calib %s\ncommand: %s\nplane: distance %.6g %s, phi %.6g deg, omega %.6g "
@@ -1244,13 +1231,13 @@ static int cmd_plane(int argc, char **argv, int first)
                  "scale 1:%g, pixel %g mm (%.6g %s per pixel)\n",
                  fxd_version(), cmd ? cmd : "?", res.pose.d,
                  fxd_calib_object_unit_name(csv.units.object), res.pose.phi * 180 / M_PI,
-                 res.pose.omega * 180 / M_PI, csv.n, res.rms, ext[0], ext[0] + ow * step,
-                 ext[3] - oh * step, ext[3], fxd_calib_object_unit_name(csv.units.object), scale,
-                 pixel_mm, step, fxd_calib_object_unit_name(csv.units.object));
+                 res.pose.omega * 180 / M_PI, csv.n, res.rms, pa.ext[0], pa.ext[0] + ow * step,
+                 pa.ext[3] - oh * step, pa.ext[3], fxd_calib_object_unit_name(csv.units.object),
+                 pa.scale, pa.pixel_mm, step, fxd_calib_object_unit_name(csv.units.object));
         free(cmd);
-        mo.frac_bits = (unsigned)frac;
+        mo.frac_bits = (unsigned)pa.frac;
         mo.text = text;
-        st = fxd_mapgen_build(ow, oh, w, h, fxd_plane_view_coord, &pv, &mo, &buf, &len);
+        st = fxd_mapgen_build(ow, oh, pa.fr.w, pa.fr.h, fxd_plane_view_coord, &pv, &mo, &buf, &len);
         if (st != FXD_OK) {
             rc = tool_fail(TOOL_EXIT_INTERNAL, "cannot build the map: %s (status %d)", fxd_status_str(st), st);
             goto done;
@@ -1273,15 +1260,15 @@ static int cmd_plane(int argc, char **argv, int first)
                 valid += !ones;
             }
         }
-        rc = tool_write_file(out, buf, len);
+        rc = tool_write_file(pa.out, buf, len);
         free(buf);
         if (rc == TOOL_EXIT_OK)
             fprintf(stderr,
                     "fxd-calib: wrote %s: %ux%u view of the plane at 1:%g (%.6g %s per pixel), "
                     "U %.6g..%.6g, V %.6g..%.6g; %.1f%% of output pixels valid\n",
-                    out, (unsigned)ow, (unsigned)oh, scale, step,
-                    fxd_calib_object_unit_name(csv.units.object), ext[0], ext[0] + ow * step,
-                    ext[3] - oh * step, ext[3], 100.0 * (double)valid / (double)total);
+                    pa.out, (unsigned)ow, (unsigned)oh, pa.scale, step,
+                    fxd_calib_object_unit_name(csv.units.object), pa.ext[0], pa.ext[0] + ow * step,
+                    pa.ext[3] - oh * step, pa.ext[3], 100.0 * (double)valid / (double)total);
     }
 done:
     free(segs);

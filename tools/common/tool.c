@@ -238,6 +238,17 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
     return 1;
 }
 
+int tool_paths_group(void *ctx, int id, const char *value)
+{
+    tool_paths_arg *pa = ctx;
+    if (id != TOOL_ARG_POSITIONAL)
+        return -1;
+    if (*pa->n == pa->max)
+        return tool_usage(pa->too_many, value);
+    pa->paths[(*pa->n)++] = value;
+    return 0;
+}
+
 int tool_flag_once(int id, int first, const char *const *names, unsigned n, unsigned *have)
 {
     unsigned bit;

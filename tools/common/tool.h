@@ -155,6 +155,17 @@ typedef struct tool_input_arg {
 /** A flag group (ctx: a tool_input_arg) that takes one positional argument. */
 int tool_input_group(void *ctx, int id, const char *value);
 
+/** A command's positional arguments, up to `max` of them. */
+typedef struct tool_paths_arg {
+    const char **paths;     /* room for max */
+    unsigned *n;            /* how many so far */
+    unsigned max;
+    const char *too_many;   /* the usage message for one more, its "%s" the argument */
+} tool_paths_arg;
+
+/** A flag group (ctx: a tool_paths_arg) that takes the positional arguments. */
+int tool_paths_group(void *ctx, int id, const char *value);
+
 /* ---- Value parsers: return 0 on success, else print a usage message and
  *      return TOOL_EXIT_USAGE. `what` names the flag ("--src"). ---------- */
 

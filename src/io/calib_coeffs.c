@@ -23,6 +23,7 @@
 
 #include "fxdewarp/calibfile.h"
 #include "fxdewarp/status.h"
+#include "io/calib_internal.h"
 #include "io/text_internal.h"
 
 enum {
@@ -39,18 +40,10 @@ static const char *const key_names[K_COUNT] = {
 static int take_list(const char *s, size_t n, unsigned line, const char *what, double *v,
                      unsigned want, fxd_text_error *err)
 {
-    size_t i = 0;
+    size_t i = 0, j;
     unsigned k = 0;
-    while (i < n) {
-        size_t j;
+    while (fxdi_calib_word(s, n, &i, &j)) {
         int r;
-        while (i < n && (fxdi_text_blank(s[i]) || s[i] == ','))
-            i++;
-        if (i == n)
-            break;
-        j = i;
-        while (j < n && !fxdi_text_blank(s[j]) && s[j] != ',')
-            j++;
         if (k == want) {
             fxdi_text_err(err, FXD_E_PARSE, line, "%s: more than %u numbers", what, want);
             return 0;
@@ -78,6 +71,7 @@ static int take(fxd_calib_coeffs_file *cf, int key, const char *v, size_t n, uns
 {
     char echo[64];
     double x;
+    int u;
     fxdi_text_echo(echo, sizeof echo, v, n);
     switch (key) {
     case K_VERSION:
@@ -105,26 +99,18 @@ static int take(fxd_calib_coeffs_file *cf, int key, const char *v, size_t n, uns
         }
         return 1;
     case K_IMAGE_UNIT:
-        if (fxdi_text_word_is(v, n, "px"))
-            cf->image = FXD_IMAGE_UNIT_PX;
-        else if (fxdi_text_word_is(v, n, "mm"))
-            cf->image = FXD_IMAGE_UNIT_MM;
-        else {
+        if ((u = fxdi_calib_image_unit(v, n)) < 0) {
             fxdi_text_err(err, FXD_E_PARSE, line, "image_unit: '%s' (px or mm)", echo);
             return 0;
         }
+        cf->image = (fxd_calib_image_unit)u;
         return 1;
     case K_OBJECT_UNIT:
-        if (fxdi_text_word_is(v, n, "mm"))
-            cf->object = FXD_OBJECT_UNIT_MM;
-        else if (fxdi_text_word_is(v, n, "cm"))
-            cf->object = FXD_OBJECT_UNIT_CM;
-        else if (fxdi_text_word_is(v, n, "m"))
-            cf->object = FXD_OBJECT_UNIT_M;
-        else {
+        if ((u = fxdi_calib_object_unit(v, n)) < 0) {
             fxdi_text_err(err, FXD_E_PARSE, line, "object_unit: '%s' (mm, cm or m)", echo);
             return 0;
         }
+        cf->object = (fxd_calib_object_unit)u;
         return 1;
     case K_FOCAL:
     case K_PITCH:

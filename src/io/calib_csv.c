@@ -14,6 +14,7 @@
 
 #include "fxdewarp/calibfile.h"
 #include "fxdewarp/status.h"
+#include "io/calib_internal.h"
 #include "io/text_internal.h"
 
 #define MAX_FIELDS 8
@@ -29,6 +30,39 @@ const char *fxd_calib_image_unit_name(fxd_calib_image_unit u)
 const char *fxd_calib_object_unit_name(fxd_calib_object_unit u)
 {
     return (unsigned)u < 4 ? object_unit_names[u] : "?";
+}
+
+/* The words of units 1.. (0 is none). */
+static int unit_of(const char *s, size_t n, const char *const *names, int count)
+{
+    int u;
+    for (u = 1; u < count; u++)
+        if (fxdi_text_word_is(s, n, names[u]))
+            return u;
+    return -1;
+}
+
+int fxdi_calib_image_unit(const char *s, size_t n)
+{
+    return unit_of(s, n, image_unit_names, 3);
+}
+
+int fxdi_calib_object_unit(const char *s, size_t n)
+{
+    return unit_of(s, n, object_unit_names, 4);
+}
+
+int fxdi_calib_word(const char *s, size_t n, size_t *i, size_t *end)
+{
+    size_t j;
+    while (*i < n && (fxdi_text_blank(s[*i]) || s[*i] == ','))
+        (*i)++;
+    if (*i == n)
+        return 0;
+    for (j = *i; j < n && !fxdi_text_blank(s[j]) && s[j] != ','; j++)
+        ;
+    *end = j;
+    return 1;
 }
 
 double fxd_calib_object_unit_metres(fxd_calib_object_unit u)
@@ -78,21 +112,15 @@ static int split(const char *s, size_t n, field *f, int max)
 static int parse_units(const char *s, size_t n, unsigned line, fxd_calib_units *u,
                        fxd_text_error *err)
 {
-    size_t i = 0;
+    size_t i = 0, j;
     int seen[4] = { 0, 0, 0, 0 };
     char echo[64];
     memset(u, 0, sizeof *u);
     u->line = line;
-    while (i < n) {
-        size_t j, eq, kn, vn;
+    while (fxdi_calib_word(s, n, &i, &j)) {
+        size_t eq, kn, vn;
         const char *k, *v;
-        while (i < n && (fxdi_text_blank(s[i]) || s[i] == ','))
-            i++;
-        if (i == n)
-            break;
-        j = i;
-        while (j < n && !fxdi_text_blank(s[j]) && s[j] != ',')
-            j++;
+        int unit;
         for (eq = i; eq < j && s[eq] != '='; eq++)
             ;
         fxdi_text_echo(echo, sizeof echo, s + i, j - i);
@@ -107,27 +135,19 @@ static int parse_units(const char *s, size_t n, unsigned line, fxd_calib_units *
         if (fxdi_text_word_is(k, kn, "object")) {
             if (seen[0]++)
                 goto dup;
-            if (fxdi_text_word_is(v, vn, "mm"))
-                u->object = FXD_OBJECT_UNIT_MM;
-            else if (fxdi_text_word_is(v, vn, "cm"))
-                u->object = FXD_OBJECT_UNIT_CM;
-            else if (fxdi_text_word_is(v, vn, "m"))
-                u->object = FXD_OBJECT_UNIT_M;
-            else {
+            if ((unit = fxdi_calib_object_unit(v, vn)) < 0) {
                 fxdi_text_err(err, FXD_E_PARSE, line, "units: object unit '%s' (mm, cm or m)", echo);
                 return 0;
             }
+            u->object = (fxd_calib_object_unit)unit;
         } else if (fxdi_text_word_is(k, kn, "image")) {
             if (seen[1]++)
                 goto dup;
-            if (fxdi_text_word_is(v, vn, "px"))
-                u->image = FXD_IMAGE_UNIT_PX;
-            else if (fxdi_text_word_is(v, vn, "mm"))
-                u->image = FXD_IMAGE_UNIT_MM;
-            else {
+            if ((unit = fxdi_calib_image_unit(v, vn)) < 0) {
                 fxdi_text_err(err, FXD_E_PARSE, line, "units: image unit '%s' (px or mm)", echo);
                 return 0;
             }
+            u->image = (fxd_calib_image_unit)unit;
         } else if (fxdi_text_word_is(k, kn, "pitch")) {
             double p;
             size_t pn = vn;

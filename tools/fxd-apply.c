@@ -305,6 +305,55 @@ static void progress_summary(progress *p, uint64_t in, uint64_t out)
     p->shown = 0;
 }
 
+static void progress_start(progress *p, const apply_ctx *c)
+{
+    memset(p, 0, sizeof *p);
+    p->quiet = c->quiet;
+    p->tty = isatty(fileno(stderr));
+    p->t0 = p->last = tool_now();
+}
+
+/* One frame of a stream through the map: ibuf (the map's source size) into
+ * obuf (its output size), both packed `fmt`. 0, or after ending the status
+ * line and saying why 4 (the frame does not match the map) or 6. */
+static int remap_frame(const apply_ctx *c, progress *pg, fxd_pixfmt fmt, uint8_t *ibuf,
+                       uint8_t *obuf, const fxd_fill *fill)
+{
+    fxd_image si, di;
+    fxd_const_image cs;
+    int st;
+    if (fxd_image_wrap_packed(&si, fmt, c->map.src_width, c->map.src_height, ibuf) != FXD_OK ||
+        fxd_image_wrap_packed(&di, fmt, c->map.out_width, c->map.out_height, obuf) != FXD_OK) {
+        progress_break(pg);
+        return tool_fail(TOOL_EXIT_INTERNAL, "internal error wrapping a frame");
+    }
+    cs = fxd_image_const(&si);
+    st = bands_remap(c->pool, &c->map, &cs, &di, fill);
+    if (st == FXD_OK)
+        return TOOL_EXIT_OK;
+    progress_break(pg);
+    return remap_error(st);
+}
+
+/* The end of a stream: after a failure (rc) the output is removed, else
+ * committed, and the summary printed. The exit code. */
+static int finish_stream(const apply_ctx *c, fxd_atomic_file *af, progress *pg, int rc,
+                         uint64_t in_frames, uint64_t out_frames)
+{
+    int st;
+    if (rc != TOOL_EXIT_OK) {
+        fxd_atomic_abort(af);
+        return rc;
+    }
+    st = fxd_atomic_commit(af);
+    if (st != FXD_OK) {
+        progress_break(pg);
+        return output_error(c, st, errno);
+    }
+    progress_summary(pg, in_frames, out_frames);
+    return TOOL_EXIT_OK;
+}
+
 static int apply_y4m(apply_ctx *c, FILE *fp)
 {
     fxd_y4m_reader r;
@@ -368,14 +417,9 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
         return tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
     }
 
-    memset(&pg, 0, sizeof pg);
-    pg.quiet = c->quiet;
-    pg.tty = isatty(fileno(stderr));
-    pg.t0 = pg.last = tool_now();
+    progress_start(&pg, c);
 
     for (;;) {
-        fxd_image si, di;
-        fxd_const_image cs;
         st = fxd_y4m_read_frame(&r, ibuf);
         if (st == FXD_E_EOF)
             break;
@@ -406,19 +450,8 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
             }
             break;
         }
-        if (fxd_image_wrap_packed(&si, fmt, r.hdr.width, r.hdr.height, ibuf) != FXD_OK ||
-            fxd_image_wrap_packed(&di, fmt, oh.width, oh.height, obuf) != FXD_OK) {
-            progress_break(&pg);
-            rc = tool_fail(TOOL_EXIT_INTERNAL, "internal error wrapping a frame");
+        if ((rc = remap_frame(c, &pg, fmt, ibuf, obuf, &fill)) != TOOL_EXIT_OK)
             break;
-        }
-        cs = fxd_image_const(&si);
-        st = bands_remap(c->pool, &c->map, &cs, &di, &fill);
-        if (st != FXD_OK) {
-            progress_break(&pg);
-            rc = remap_error(st);
-            break;
-        }
         st = fxd_y4m_write_frame(&w, obuf);
         if (st != FXD_OK) {
             e = errno;
@@ -431,18 +464,7 @@ static int apply_y4m(apply_ctx *c, FILE *fp)
     }
     free(ibuf);
     free(obuf);
-
-    if (rc != TOOL_EXIT_OK) {
-        fxd_atomic_abort(&af);
-        return rc;
-    }
-    st = fxd_atomic_commit(&af);
-    if (st != FXD_OK) {
-        progress_break(&pg);
-        return output_error(c, st, errno);
-    }
-    progress_summary(&pg, r.frames, out_frames);
-    return TOOL_EXIT_OK;
+    return finish_stream(c, &af, &pg, rc, r.frames, out_frames);
 }
 
 /* ---- Raw packed 4:2:2 frames ---------------------------------------------------- */
@@ -485,14 +507,9 @@ static int apply_raw(apply_ctx *c, FILE *fp)
         free(obuf);
         return output_error(c, st, e);
     }
-    memset(&pg, 0, sizeof pg);
-    pg.quiet = c->quiet;
-    pg.tty = isatty(fileno(stderr));
-    pg.t0 = pg.last = tool_now();
+    progress_start(&pg, c);
 
     for (;;) {
-        fxd_image si, di;
-        fxd_const_image cs;
         size_t got = fread(ibuf, 1, ib, fp);
         if (got == 0u && !ferror(fp))
             break;
@@ -514,19 +531,8 @@ static int apply_raw(apply_ctx *c, FILE *fp)
             break;
         }
         in_frames++;
-        if (fxd_image_wrap_packed(&si, fmt, c->map.src_width, c->map.src_height, ibuf) != FXD_OK ||
-            fxd_image_wrap_packed(&di, fmt, c->map.out_width, c->map.out_height, obuf) != FXD_OK) {
-            progress_break(&pg);
-            rc = tool_fail(TOOL_EXIT_INTERNAL, "internal error wrapping a frame");
+        if ((rc = remap_frame(c, &pg, fmt, ibuf, obuf, &fill)) != TOOL_EXIT_OK)
             break;
-        }
-        cs = fxd_image_const(&si);
-        st = bands_remap(c->pool, &c->map, &cs, &di, &fill);
-        if (st != FXD_OK) {
-            progress_break(&pg);
-            rc = remap_error(st);
-            break;
-        }
         if (fwrite(obuf, 1, ob, af.fp) != ob) {
             e = errno;
             progress_break(&pg);
@@ -538,17 +544,7 @@ static int apply_raw(apply_ctx *c, FILE *fp)
     }
     free(ibuf);
     free(obuf);
-    if (rc != TOOL_EXIT_OK) {
-        fxd_atomic_abort(&af);
-        return rc;
-    }
-    st = fxd_atomic_commit(&af);
-    if (st != FXD_OK) {
-        progress_break(&pg);
-        return output_error(c, st, errno);
-    }
-    progress_summary(&pg, in_frames, out_frames);
-    return TOOL_EXIT_OK;
+    return finish_stream(c, &af, &pg, rc, in_frames, out_frames);
 }
 
 /* ---- main ---------------------------------------------------------------------- */

@@ -230,7 +230,7 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
             return 0;
         }
     }
-    if (c->need_output != NULL && *c->output == NULL) {
+    if (c->need_output != NULL && c->output != NULL && *c->output == NULL) {
         *exit_code = tool_usage("%s", c->need_output);
         return 0;
     }

@@ -169,6 +169,9 @@ TOOLS := $(TOOL_SRC:tools/%.c=$(BUILD)/bin/%)
 TOOL_OBJ := $(TOOL_SRC:%.c=$(BUILD)/%.o)
 TOOL_COMMON := $(sort $(wildcard tools/common/*.c))
 TOOL_COMMON_OBJ := $(TOOL_COMMON:%.c=$(BUILD)/%.o)
+# A tool built from several files: fxd-map's subcommands, one file each.
+MAP_SRC := $(sort $(wildcard tools/map/*.c))
+MAP_OBJ := $(MAP_SRC:%.c=$(BUILD)/%.o)
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 ifneq ($(V4L2),1)
 TEST_SRC := $(filter-out tests/test_cam.c,$(TEST_SRC))
@@ -254,7 +257,7 @@ $(BUILD)/%.o: %.c
 	@$(call msg,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(LIB_OBJ) $(TOOL_OBJ) $(TOOL_COMMON_OBJ) $(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cc.stamp
+$(LIB_OBJ) $(TOOL_OBJ) $(TOOL_COMMON_OBJ) $(MAP_OBJ) $(TEST_OBJ) $(TEST_COMMON_OBJ): $(CFG)/cc.stamp
 $(BUILD)/src/core/remap_avx2.o: private FILE_CFLAGS = $(AVX2_CFLAGS)
 $(BUILD)/src/core/remap_avx2.o: $(CFG)/arch.stamp
 $(BUILD)/src/io/png.o: private FILE_CFLAGS = $(PNG_CFLAGS)
@@ -299,6 +302,8 @@ $(TEST_BINS): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_COMMON_OBJ) $(STATIC_L
 	@$(call msg,LD,$@)
 	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) $(CMOCKA_LIBS) $(LIBS) -lpthread
 
+$(BUILD)/bin/fxd-map: $(MAP_OBJ)
+
 $(BUILD)/bin/fxd-cam: private EXTRA_LIBS = $(V4L2_LIBS)
 $(BUILD)/bin/fxd-cam: $(CFG)/v4l2.stamp
 
@@ -326,12 +331,16 @@ $(EXAMPLE_BINS): $(BUILD)/examples/%: $(BUILD)/examples/%.o $(STATIC_LIB) $(LINK
 	@$(call msg,LD,$@)
 	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(STATIC_LIB) $(LIBS) -lpthread
 
-# The fake V4L2 devices of test_cam: libv4l2 plugins.
-$(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(CFG)/cc.stamp $(CFG)/v4l2.stamp
+# The fake V4L2 devices of test_cam: libv4l2 plugins, each with the
+# parsing and answers they share (fake_common.c). The plugin's own source
+# goes last, so that its includes are what the one .d file records.
+V4L2_FAKE_COMMON := tests/v4l2fake/fake_common.c
+$(V4L2_FAKE): $(BUILD)/tests/v4l2fake/%.so: tests/v4l2fake/%.c $(V4L2_FAKE_COMMON) $(CFG)/cc.stamp \
+              $(CFG)/v4l2.stamp
 	@mkdir -p $(dir $@)
 	@$(call msg,CC,$@)
 	$(Q)$(CC) -std=c99 -D_GNU_SOURCE -fPIC -shared $(WARN) $(V4L2_CFLAGS) $(ARCH_CFLAGS) $(CFLAGS) \
-	  $(LDFLAGS) $(DEPFLAGS) -o $@ $<
+	  $(LDFLAGS) $(DEPFLAGS) -o $@ $(V4L2_FAKE_COMMON) $<
 
 # The OpenCV reference of test_lens_opencv (host compiler, host OpenCV).
 $(OPENCV_REF): tests/opencv_ref.cpp $(CFG)/lenscv.stamp

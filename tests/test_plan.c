@@ -38,25 +38,16 @@ typedef struct rnd_ctx {
     uint32_t sw, sh, seed;
 } rnd_ctx;
 
-static uint32_t hash3(uint32_t a, uint32_t b, uint32_t c)
-{
-    uint32_t h = a * 0x9E3779B1u ^ (b + 0x7F4A7C15u) * 0x85EBCA77u ^ c * 0xC2B2AE3Du;
-    h ^= h >> 15;
-    h *= 0x2C1B3C6Du;
-    h ^= h >> 12;
-    return h;
-}
-
 /* A smooth warp with holes, and now and then a jump anywhere. */
 static int rnd_fn(void *ctx, double u, double v, double *sx, double *sy)
 {
     const rnd_ctx *c = ctx;
-    uint32_t h = hash3((uint32_t)(u * 2.0 + 8.0), (uint32_t)(v * 2.0 + 8.0), c->seed);
+    uint32_t h = tu_hash3((uint32_t)(u * 2.0 + 8.0), (uint32_t)(v * 2.0 + 8.0), c->seed);
     if (h % 11u == 0u)
         return 0;
     if (h % 13u == 0u) {
-        *sx = (double)(hash3(h, 1, c->seed) % (c->sw * 16u)) / 16.0 - 0.4;
-        *sy = (double)(hash3(h, 2, c->seed) % (c->sh * 16u)) / 16.0 - 0.4;
+        *sx = (double)(tu_hash3(h, 1, c->seed) % (c->sw * 16u)) / 16.0 - 0.4;
+        *sy = (double)(tu_hash3(h, 2, c->seed) % (c->sh * 16u)) / 16.0 - 0.4;
     } else {
         *sx = 0.43 * u + 0.08 * v + 2.3;
         *sy = 0.12 * u + 0.61 * v + 1.4 + 0.002 * u * u;

@@ -1989,6 +1989,72 @@ static void test_packed422_apply(void **state)
 /* fxd-apply takes its input as -i IN or as the one argument IN ('-' for
  * stdin, as ffmpeg users type it): the same bytes either way; -i with an
  * argument, or two arguments, is a usage error. */
+/* --kernel K and FXD_KERNEL: every kernel this build and CPU have gives the
+ * scalar kernel's bytes; an unknown one, or one the build lacks, is a usage
+ * error that names the ones it has; the flag wins over the variable. */
+static void test_kernel_flag(void **state)
+{
+    static const char *const names[] = {"scalar", "sse2", "avx2", "neon"};
+    size_t k;
+    int have = 0;
+    (void)state;
+    TR_NEED_BIN();
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "render", "-o", P("kf.ppm"), "--src",
+                              "96x96", "--ss", "1", NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("kf.fxdmap"), "--src",
+                              "96x96", "--out", "70x50", "--hfov", "120", NULL),
+                     0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"),
+                              "--kernel", "scalar", "-o", P("kf_scalar.ppm"), NULL), 0);
+    for (k = 1; k < sizeof names / sizeof names[0]; k++) {
+        char out[64];
+        int rc;
+        snprintf(out, sizeof out, "kf_%s.ppm", names[k]);
+        rc = run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"), "--kernel",
+                      names[k], "-o", P(out), NULL);
+        if (rc == 1) {
+            assert_true(err_has("is not in this build or CPU (it has: scalar"));
+            assert_false(exists(P(out)));
+            continue;
+        }
+        assert_int_equal(rc, 0);
+        assert_true(same_bytes(P("kf_scalar.ppm"), P(out)));
+        have++;
+        /* the same through the environment */
+        assert_int_equal(setenv("FXD_KERNEL", names[k], 1), 0);
+        rc = run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"), "-o",
+                      P("kf_env.ppm"), NULL);
+        assert_int_equal(unsetenv("FXD_KERNEL"), 0);
+        assert_int_equal(rc, 0);
+        assert_true(same_bytes(P("kf_scalar.ppm"), P("kf_env.ppm")));
+    }
+    print_message("kernels beside scalar in this build and CPU: %d\n", have);
+    /* unknown: exit 1, named, nothing written; the flag wins over FXD_KERNEL */
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"),
+                              "--kernel", "avx9", "-o", P("kf_bad.ppm"), NULL), 1);
+    assert_true(err_has("fxd-apply: --kernel: unknown kernel 'avx9'"));
+    assert_false(exists(P("kf_bad.ppm")));
+    assert_int_equal(setenv("FXD_KERNEL", "bogus", 1), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"), "-o",
+                              P("kf_bad.ppm"), NULL), 1);
+    assert_true(err_has("FXD_KERNEL: unknown kernel 'bogus'"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-apply", "-m", P("kf.fxdmap"), P("kf.ppm"),
+                              "--kernel", "scalar", "-o", P("kf_flag.ppm"), NULL), 0);
+    assert_int_equal(run_tool(NULL, NULL, "fxd-map", "gen", "-o", P("kf2.fxdmap"), "--src",
+                              "96x96", "--out", "70x50", NULL), 1);
+    assert_true(err_has("FXD_KERNEL: unknown kernel 'bogus'"));
+    assert_int_equal(unsetenv("FXD_KERNEL"), 0);
+    assert_true(same_bytes(P("kf_scalar.ppm"), P("kf_flag.ppm")));
+    assert_false(exists(P("kf_bad.ppm")));
+    /* every remapping tool says so in its help */
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-apply", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "--kernel K"));
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-bench", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "--kernel K"));
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-map", "gen", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "--kernel K"));
+}
+
 static void test_positional_input(void **state)
 {
     (void)state;
@@ -2083,6 +2149,7 @@ int main(void)
         cmocka_unit_test(test_lens_view_help),
         cmocka_unit_test(test_packed422_apply),
         cmocka_unit_test(test_positional_input),
+        cmocka_unit_test(test_kernel_flag),
     };
     return cmocka_run_group_tests_name("tools", tests, group_setup, tr_suite_teardown);
 }

@@ -25,6 +25,7 @@
 #include "fxdewarp/status.h"
 
 #include "common/bands.h"
+#include "common/kernel.h"
 #include "common/pixconv.h"
 #include "common/tool.h"
 
@@ -39,7 +40,7 @@
 
 static const char help_text[] =
     "Usage: fxd-apply -m MAP [-i IN | IN] [-o OUT] [--src-format yuyv|uyvy]\n"
-    "                 [--fill V0,V1,V2[,V3]] [--threads N] [--quiet]\n"
+    "                 [--fill V0,V1,V2[,V3]] [--threads N] [--kernel K] [--quiet]\n"
     "\n"
     "Dewarp an image or a Y4M video stream through a map made by fxd-map.\n"
     "\n"
@@ -62,6 +63,7 @@ static const char help_text[] =
     "                       Y4M, Cmono included, and raw 4:2:2 16,128,128)\n"
     "  --threads N          remap each image or frame as N row bands on N threads\n"
     "                       (1..256, default 1); the output is the same for any N\n"
+    TOOL_KERNEL_HELP
     "  -q, --quiet          no status or summary on stderr (errors still print)\n"
     "  -h, --help           this help\n"
     "\n"
@@ -97,13 +99,13 @@ static const char help_text[] =
     "    | fxd-apply -m v.fxdmap - -o - | ffmpeg -f yuv4mpegpipe -i - out.mp4\n"
     "\n";
 
-enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP, F_SRC_FORMAT };
+enum { F_MAP = 1, F_INPUT, F_OUTPUT, F_FILL, F_THREADS, F_QUIET, F_HELP, F_SRC_FORMAT, F_KERNEL };
 
 static const tool_flag flags[] = {
     { "map", 'm', 1, F_MAP }, { "input", 'i', 1, F_INPUT }, { "output", 'o', 1, F_OUTPUT },
     { "fill", 0, 1, F_FILL }, { "threads", 0, 1, F_THREADS }, { "quiet", 'q', 0, F_QUIET },
     { "help", 'h', 0, F_HELP }, { "src-format", 0, 1, F_SRC_FORMAT },
-    { NULL, 0, 0, 0 }
+    { "kernel", 0, 1, F_KERNEL }, { NULL, 0, 0, 0 }
 };
 
 typedef struct apply_ctx {
@@ -553,7 +555,7 @@ int main(int argc, char **argv)
 {
     apply_ctx c;
     tool_args a;
-    const char *v, *in_flag = NULL, *in_arg = NULL;
+    const char *v, *in_flag = NULL, *in_arg = NULL, *kernel = NULL;
     uint8_t *mapbuf = NULL;
     size_t maplen;
     FILE *fp;
@@ -581,6 +583,7 @@ int main(int argc, char **argv)
         case F_INPUT: in_flag = v; break;
         case F_OUTPUT: c.out_path = v; break;
         case F_QUIET: c.quiet = 1; break;
+        case F_KERNEL: kernel = v; break;
         case F_SRC_FORMAT: {
             int k = tool_parse_choice("--src-format", v, raw_names);
             if (k < 0)
@@ -608,6 +611,8 @@ int main(int argc, char **argv)
     c.in_path = in_arg != NULL ? in_arg : in_flag != NULL ? in_flag : "-";
     if (c.map_path == NULL)
         return tool_usage("-m MAP is required");
+    if ((rc = tool_kernel_select(kernel)) != TOOL_EXIT_OK)
+        return rc;
     if (c.out_path[0] == '\0' || c.in_path[0] == '\0')
         return tool_usage("empty file name");
     if (tool_has_ext(c.out_path, ".png") && !fxd_png_available())

@@ -995,7 +995,7 @@ static int write_json(const options *o, const rows *R, int cv_threads)
 /* ---- main ------------------------------------------------------------------ */
 
 static const char help_text[] =
-    "Usage: fxd-bench [--case LIST] [--only LIST] [--impl LIST] [--threads LIST]\n"
+    "Usage: fxd-bench [--case LIST] [--only LIST] [--impl LIST | --kernel K] [--threads LIST]\n"
     "                 [--frames N] [--warmup N] [--no-opencv] [--no-accuracy]\n"
     "                 [--callgrind] [--callgrind-frames K] [--json FILE]\n"
     "\n"
@@ -1018,6 +1018,8 @@ static const char help_text[] =
     "                      and rgb24-coord-F8 on case A)\n"
     "  --impl LIST         kernels (scalar, sse2, avx2, neon: those the build and CPU\n"
     "                      have) and cv-linear, cv-nearest (default: all)\n"
+    "  --kernel K          only kernel K's variants (as --impl K: scalar, sse2,\n"
+    "                      avx2 or neon; also FXD_KERNEL=K); not with --impl\n"
     "  --threads LIST      thread counts of the fxdewarp variants (default 1,2)\n"
     "  --frames N          timed frames per variant (default 200)\n"
     "  --warmup N          untimed rounds first (default 10)\n"
@@ -1043,7 +1045,7 @@ static const char help_text[] =
 
 enum {
     F_CASE = 1, F_ONLY, F_IMPL, F_THREADS, F_FRAMES, F_WARMUP, F_NO_OPENCV, F_NO_ACC,
-    F_CALLGRIND, F_CG_FRAMES, F_JSON, F_CHILD, F_HELP
+    F_CALLGRIND, F_CG_FRAMES, F_JSON, F_CHILD, F_HELP, F_KERNEL
 };
 
 static const tool_flag flags[] = {
@@ -1053,7 +1055,8 @@ static const tool_flag flags[] = {
     {"no-opencv", 0, 0, F_NO_OPENCV}, {"no-accuracy", 0, 0, F_NO_ACC},
     {"callgrind", 0, 0, F_CALLGRIND}, {"callgrind-frames", 0, 1, F_CG_FRAMES},
     {"json", 0, 1, F_JSON},          {"callgrind-child", 0, 0, F_CHILD},
-    {"help", 'h', 0, F_HELP},        {NULL, 0, 0, 0}};
+    {"help", 'h', 0, F_HELP},        {"kernel", 0, 1, F_KERNEL},
+    {NULL, 0, 0, 0}};
 
 static int parse_threads(const char *s, options *o)
 {
@@ -1104,7 +1107,7 @@ int main(int argc, char **argv)
     static char self[4096];
     options o;
     tool_args a;
-    const char *v;
+    const char *v, *kernel = NULL;
     rows R = {NULL, 0, 0};
     unsigned long u;
     int id, rc = TOOL_EXIT_OK, cv_threads = -1;
@@ -1132,6 +1135,7 @@ int main(int argc, char **argv)
         case F_CASE: o.cases = v; break;
         case F_ONLY: o.only = v; break;
         case F_IMPL: o.impls = v; break;
+        case F_KERNEL: kernel = v; break;
         case F_THREADS:
             if (parse_threads(v, &o) != 0)
                 return TOOL_EXIT_USAGE;
@@ -1158,6 +1162,14 @@ int main(int argc, char **argv)
         case F_CHILD: o.child = 1; break;
         default: return tool_usage("unexpected option");
         }
+    }
+    /* --kernel K (or FXD_KERNEL): the fxdewarp variants run K alone */
+    if (kernel == NULL)
+        kernel = getenv("FXD_KERNEL");
+    if (kernel != NULL && kernel[0] != '\0' && strcmp(kernel, "auto") != 0) {
+        if (o.impls != NULL)
+            return tool_usage("give --impl LIST or --kernel K (FXD_KERNEL), not both");
+        o.impls = kernel;
     }
     list_kernels();
     {

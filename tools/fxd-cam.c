@@ -45,6 +45,7 @@
 #include "fxdewarp/v4l2.h"
 
 #include "common/bands.h"
+#include "common/kernel.h"
 #include "common/lensargs.h"
 #include "common/pixconv.h"
 #include "common/ptz.h"
@@ -85,6 +86,7 @@ static const char help_text[] =
     "  --frames N           stop after N frames written (default 0: until SIGINT/SIGTERM)\n"
     "  --buffers N          mmap buffers to request, capture and output (2..32, default 4)\n"
     "  --threads N          remap each frame as N row bands on N threads (1..256)\n"
+    TOOL_KERNEL_HELP
     "  --timeout MS         no frame for MS milliseconds: the device has stalled,\n"
     "                       exit 8; an output device that keeps every buffer for MS\n"
     "                       milliseconds: exit 5 (default 2000; 0 waits forever)\n"
@@ -148,10 +150,11 @@ static const char help_text[] =
 
 enum { F_MAP = 1, F_DEVICE, F_OUTPUT, F_FRAMES, F_BUFFERS, F_THREADS, F_TIMEOUT, F_FORMAT,
        F_FILL, F_DROP_LATE, F_STATUS, F_QUIET, F_HELP, F_SNAP_EVERY, F_OUT, F_MOUNT, F_PAN,
-       F_TILT, F_ROLL, F_HFOV, F_VIEW_FOCAL, F_CHROMA, F_MESH_TOL, F_PTZ };
+       F_TILT, F_ROLL, F_HFOV, F_VIEW_FOCAL, F_CHROMA, F_MESH_TOL, F_PTZ, F_KERNEL };
 
 static const tool_flag flags[] = {
     { "map", 'm', 1, F_MAP }, { "device", 'd', 1, F_DEVICE }, { "output", 'o', 1, F_OUTPUT },
+    { "kernel", 0, 1, F_KERNEL },
     { "frames", 0, 1, F_FRAMES }, { "buffers", 0, 1, F_BUFFERS }, { "threads", 0, 1, F_THREADS },
     { "timeout", 0, 1, F_TIMEOUT }, { "format", 0, 1, F_FORMAT }, { "fill", 0, 1, F_FILL },
     { "drop-late", 0, 0, F_DROP_LATE }, { "status", 0, 0, F_STATUS }, { "quiet", 'q', 0, F_QUIET },
@@ -1217,7 +1220,7 @@ int main(int argc, char **argv)
 {
     cam_opts o;
     tool_args a;
-    const char *v;
+    const char *v, *kernel = NULL;
     struct sigaction sa;
     int id, rc, c;
 
@@ -1261,6 +1264,7 @@ int main(int argc, char **argv)
         case F_FRAMES: rc = tool_parse_uint("--frames", v, 0, 4000000000ul, &o.frames); break;
         case F_BUFFERS: rc = tool_parse_uint("--buffers", v, 2, FXD_V4L2_MAX_BUFFERS, &o.buffers); break;
         case F_THREADS: rc = tool_parse_uint("--threads", v, 1, BANDS_MAX_THREADS, &o.threads); break;
+        case F_KERNEL: kernel = v; break;
         case F_TIMEOUT: rc = tool_parse_uint("--timeout", v, 0, 86400000ul, &o.timeout_ms); break;
         case F_SNAP_EVERY:
             rc = tool_parse_uint("--snapshot-every", v, 1, 4000000000ul, &o.snap_every);
@@ -1312,6 +1316,8 @@ int main(int argc, char **argv)
         if (rc != 0)
             return rc;
     }
+    if ((rc = tool_kernel_select(kernel)) != TOOL_EXIT_OK)
+        return rc;
     if (o.map_path != NULL && tool_lens_given(&o.la))
         return tool_usage("give -m MAP or a lens (--lens FILE or lens flags), not both");
     if (o.map_path == NULL && !tool_lens_given(&o.la))

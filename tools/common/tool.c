@@ -2,6 +2,7 @@
  * tool.c - exit codes, messages, flag and value parsing shared by the tools.
  */
 #include "tool.h"
+#include "kernel.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -191,7 +192,7 @@ const tool_flag tool_help_flags[] = {
 int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit_code)
 {
     tool_args a;
-    const char *v;
+    const char *v, *kernel = NULL;
     int id, rc;
     unsigned g;
 
@@ -209,6 +210,10 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
         }
         if (id == TOOL_F_OUTPUT && c->output != NULL) {
             *c->output = v;
+            continue;
+        }
+        if (id == TOOL_F_KERNEL) {
+            kernel = v;
             continue;
         }
         rc = -1;
@@ -234,8 +239,8 @@ int tool_cmd_args(const tool_cmd *c, int argc, char **argv, int first, int *exit
         *exit_code = tool_usage("%s", c->need_output);
         return 0;
     }
-    *exit_code = TOOL_EXIT_OK;
-    return 1;
+    *exit_code = tool_kernel_select(kernel);
+    return *exit_code == TOOL_EXIT_OK;
 }
 
 int tool_paths_group(void *ctx, int id, const char *value)

@@ -107,9 +107,11 @@ typedef struct tool_flag_group {
 
 /* The flags every command has, with ids between a tool's own (from 1) and
  * the lens flags' (lensargs.h). */
-enum { TOOL_F_HELP = 900, TOOL_F_OUTPUT };
+enum { TOOL_F_HELP = 900, TOOL_F_OUTPUT, TOOL_F_KERNEL };
 #define TOOL_HELP_FLAG { "help", 'h', 0, TOOL_F_HELP }
 #define TOOL_OUTPUT_FLAG { "output", 'o', 1, TOOL_F_OUTPUT }
+/* --kernel K (kernel.h): in the table of a command that remaps */
+#define TOOL_KERNEL_FLAG { "kernel", 0, 1, TOOL_F_KERNEL }
 
 /** The flag table of a command that has no flag but --help. */
 extern const tool_flag tool_help_flags[];
@@ -128,7 +130,8 @@ typedef struct tool_cmd {
 
 /**
  * The argument loop of every command: sets the tool's name, then takes
- * --help and -o, and hands every other flag and positional argument of
+ * --help, -o and --kernel (selected at the end, or FXD_KERNEL without the
+ * flag: kernel.h), and hands every other flag and positional argument of
  * argv[first..] to c->group in order. At the end, a required input
  * (tool_input_group) or -o that is missing is a usage error, the input
  * first. Returns 1 when the command goes on; else 0 with *exit_code the

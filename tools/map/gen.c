@@ -23,7 +23,7 @@
 enum { F_KIND = 1, F_FRAC, F_CHROMA, F_FORMAT, F_MESH_TOL, F_MESH_STEP, F_EMIT_C, F_TILE_PLAN };
 
 static const tool_flag gen_flags[] = {
-    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG, TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
+    TOOL_OUTPUT_FLAG, TOOL_HELP_FLAG, TOOL_KERNEL_FLAG, TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS,
     { "kind", 0, 1, F_KIND }, { "frac", 0, 1, F_FRAC }, { "chroma", 0, 1, F_CHROMA },
     { "format", 0, 1, F_FORMAT }, { "mesh-tolerance", 0, 1, F_MESH_TOL },
     { "mesh-step", 0, 1, F_MESH_STEP }, { "emit-c", 0, 1, F_EMIT_C },

@@ -738,6 +738,31 @@ static void test_example(void **state)
     print_message("%s", line);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(line, "the same bytes as the whole frame"));
+    /* fxd-map info reports the same ring for 16-row slices */
+    {
+        fxd_map m;
+        fxd_plan plan;
+        const size_t ss[3] = {640, 0, 0}, ds[3] = {640, 0, 0};
+        uint32_t n, w;
+        char want[160];
+        assert_int_equal(fxd_map_open(&m, buf, len), FXD_OK);
+        assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_SCALAR),
+                         FXD_OK);
+        assert_int_equal(fxd_slice_ring_rows(&plan, 16, &n, &w), FXD_OK);
+        snprintf(want, sizeof want, "16-row slices needs a ring of %u source rows, %u with the "
+                 "mirror", n, n + w - 1u);
+        snprintf(cmd, sizeof cmd, "%s '%s/fxd-map' info '%s' 2>&1", runner != NULL ? runner : "",
+                 bin, path);
+        fp = popen(cmd, "r");
+        assert_non_null(fp);
+        rc = 0;
+        while (fgets(line, sizeof line, fp) != NULL)
+            if (strstr(line, "slice mode (gray8)") != NULL && strstr(line, want) != NULL)
+                rc = 1;
+        assert_int_equal(pclose(fp), 0);
+        if (!rc)
+            fail_msg("fxd-map info has no line with '%s'", want);
+    }
     unlink(path);
     rmdir(dir);
     free(buf);

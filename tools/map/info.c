@@ -8,6 +8,8 @@
 
 #include "fxdewarp/mapfile.h"
 #include "fxdewarp/mesh.h"
+#include "fxdewarp/model.h"
+#include "fxdewarp/plan.h"
 #include "fxdewarp/status.h"
 
 #include "../common/tool.h"
@@ -36,6 +38,40 @@ static const char *siting_long_name(unsigned s)
     case FXD_SITING_422: return "422 (4:2:2: YUYV, UYVY, C422; co-sited with even columns, every row)";
     default: return "unknown";
     }
+}
+
+/* Slice mode (plan.h): the plan's band table for the map's own format
+ * (gray, NV12 for 4:2:0 chroma, YUYV for 4:2:2), and the ring a sensor
+ * delivering INFO_SLICE rows at a time needs (fxd_slice_ring_rows). */
+#define INFO_SLICE 16u
+
+static void print_slices(const fxd_map *map)
+{
+    const fxd_pixfmt fmt = FXD_SITING_IS_422(map->chroma_siting) ? FXD_PIX_YUYV
+                           : map->chroma.type != 0u               ? FXD_PIX_NV12
+                                                                  : FXD_PIX_GRAY8;
+    size_t ss[FXD_MAX_PLANES] = {0, 0, 0}, ds[FXD_MAX_PLANES] = {0, 0, 0};
+    fxd_plan plan;
+    uint32_t ring, window;
+    unsigned p;
+    for (p = 0; p < fxd_pixfmt_planes(fmt); p++) {
+        uint32_t w, h;
+        fxd_plane_dims(fmt, p, map->src_width, map->src_height, &w, &h);
+        ss[p] = (size_t)w * fxd_pixfmt_plane_bpp(fmt, p);
+        fxd_plane_dims(fmt, p, map->out_width, map->out_height, &w, &h);
+        ds[p] = (size_t)w * fxd_pixfmt_plane_bpp(fmt, p);
+    }
+    if (fxd_plan_init(&plan, map, fmt, ss, ds, FXD_KERNEL_SCALAR) != FXD_OK ||
+        fxd_slice_ring_rows(&plan, INFO_SLICE, &ring, &window) != FXD_OK) {
+        printf("slice mode: not planned\n");
+        return;
+    }
+    printf("slice mode (%s): %u bands of %u output rows; a sensor delivering %u-row slices "
+           "needs a ring of %u source rows, %u with the mirror that keeps every window "
+           "contiguous (tallest window %u rows), of %u\n",
+           fxd_pixfmt_name(fmt), (unsigned)plan.nbands, (unsigned)plan.band_h, INFO_SLICE,
+           (unsigned)ring, (unsigned)(ring + (window > 0u ? window - 1u : 0u)), (unsigned)window,
+           (unsigned)map->src_height);
 }
 
 int map_info(int argc, char **argv, int first)
@@ -116,6 +152,7 @@ int map_info(int argc, char **argv, int first)
         }
     }
     map_print_plans(stdout, "", &map);
+    print_slices(&map);
     if (map.text != NULL && map.text_len > 0) {
         size_t start = 0, k;
         printf("provenance:\n");

@@ -63,8 +63,8 @@
 #endif
 
 /* The map streams from memory: its entries are prefetched this far ahead,
- * non-temporal, so that they do not evict the source rows from L2 (on this
- * Zen 1: 0.99 instead of 0.84 Gpix/s on fxd-bench case A). */
+ * non-temporal, so that they do not evict the source rows from L2
+ * (docs/simd.md has the measurement). */
 #define PF_DIST 1024
 #define PF_HINT _MM_HINT_NTA
 
@@ -269,9 +269,8 @@ FXDI_INLINE int win_fetch(const uint8_t *src, size_t ss, const win_lims *wl, siz
 
 /* The source rows below a window, four rows down (o + 4 ss, 16 bytes, inside
  * the plane when o + ss < lim4): the next output rows read them, and the
- * hardware prefetcher does not follow a dewarp's curved rows. With the
- * source out of cache (interleaved with other work, as fxd-bench runs it)
- * this took gray8 mesh F8 on case A from 3.89 to 3.59 ms on Zen 1. */
+ * hardware prefetcher does not follow a dewarp's curved rows. It pays when
+ * the source is out of cache, as it is in a pipeline (docs/simd.md). */
 FXDI_INLINE void src_prefetch(const uint8_t *src, size_t ss, const win_lims *wl, size_t o0, size_t o1)
 {
     if (o0 + ss < wl->lim4)
@@ -788,9 +787,9 @@ FXDI_INLINE void mesh_c1_gen(const fxdi_mesh_cols *c, uint32_t x, const mesh_lan
     c1_prep(k, ss, F, 1);
 }
 
-/* One step: positions, corners, fetch. (Generating the next step's
- * positions before this step's fetch, software pipelining, measured no
- * faster on Zen 1: the steps are throughput-bound, not latency-bound.) */
+/* One step: positions, corners, fetch. (No software pipelining of the
+ * next step's positions: the steps are throughput-bound, not
+ * latency-bound; docs/simd.md lists the variants measured.) */
 FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
                               size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned F,
                               const int bc)
@@ -827,9 +826,8 @@ FXDI_INLINE void mesh_c1_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
  * the lane's pixel t. The loop (mesh_plan_loop) then does
  * positions (no clamp, a logical shift: b + a d has its top bit clear),
  * windows, blend and store; the steps it does not take go through the
- * general code (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run). On
- * case A (gray8 mesh F = 8, s = 4, source in cache) 3.93 -> 2.58 ms, its
- * NV12 chroma plane (s = 3) 1.84 -> 1.26 ms. With a step a cell (s = 4,
+ * general code (mesh_c1_gen and c1_run, mesh_cn_gen and mesh_cn_run); the
+ * plan's gain is in docs/simd.md. With a step a cell (s = 4,
  * s = 3) h is a constant: min(2s, 15 - F) is 8 (7 for F = 8) and 6. */
 #define PLAN_STEPS (FXDI_MESH_STRETCH / 8u) /* steps of 8 pixels or more */
 

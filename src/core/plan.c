@@ -30,7 +30,7 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
                     const uint32_t *win)
 {
-    /* Packed 4:2:2 is two lanes of image plane 0 (remap_422.h, L = 2 uv +
+    /* Packed 4:2:2 is two lanes of image plane 0 (remap_internal.h, L = 2 uv +
      * off): YUYV Y at +0, U V at +1 +3; UYVY U V at +0 +2, Y at +1. Every
      * other format: image plane p through map plane min(p, 1), 4:2:0
      * chroma rows [ceil(y0/2), ceil(y1/2)) (bands that partition the luma

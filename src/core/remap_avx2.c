@@ -1256,23 +1256,11 @@ typedef int fxdi_remap_avx2_empty; /* ISO C wants a declaration in every file */
 #endif
 
 /* ---- packed 4:2:2 ------------------------------------------------------------------
- * The lane kernels of remap_422.h (YUYV, UYVY), coordinate maps, as in
- * remap_sse2.c: the lane read as a plane of 2 (luma) or 4 (chroma)
- * interleaved channels from the plane's first byte, a chunk at a time
- * through this file's planar kernels (windows and gathers) into a buffer
- * on the stack, then the lane's bytes (parity off) blended into the
- * output row 32 bytes at a time, the other lane's kept. Steps: luma 16
- * pixels, chroma 8 columns (32 bytes). Stored weights run the SSE2 lane
- * kernels, as the planar ones do.
- */
+ * The lane merge of remap_internal.h ("Packed 4:2:2 lanes"): d's bytes of
+ * parity off (0 even, 1 odd) from t, 32 at a time, the others kept. */
 #if FXDI_HAVE_AVX2
 
-#include "remap_422.h"
-
-#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
-
-/* d's bytes of parity off (0 even, 1 odd) from t, 32 at a time. */
-FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+void fxdi_merge_lane_avx2(uint8_t *d, const uint8_t *t, size_t bytes, unsigned off)
 {
     const __m256i m = SET16(off ? 0xFF00u : 0x00FFu);
     size_t i;
@@ -1280,47 +1268,5 @@ FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const un
         _mm256_storeu_si256((__m256i *)(void *)(d + i),
                             _mm256_blendv_epi8(LOADU(d + i), LOADU(t + i), m));
 }
-
-FXDI_INLINE void lane_loop(fxdi_row_fn planar, const uint8_t *e, uint32_t n, const uint8_t *src,
-                           size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const uint8_t *fill,
-                           unsigned bits, const unsigned u24, const unsigned uv,
-                           const unsigned off)
-{
-    const unsigned nch = uv ? 4u : 2u, es = u24 ? 6u : 4u;
-    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
-    uint32_t i, m;
-    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
-    if (uv)
-        f4[off + 2u] = fill[1];
-    for (i = 0; i < n; i += m) {
-        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
-        planar(e + (size_t)i * es, m, src, ss, sw, sh, tmp, f4, bits);
-        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
-    }
-}
-
-#define KERNEL_422(name, planar, u24, uv, off)                                          \
-    FXDI_ROW_KERNEL(name)                                                               \
-    {                                                                                   \
-        lane_loop(planar, e, n, src, ss, sw, sh, d, fill, bits, u24, uv, off);          \
-    }
-#define LANES_422(fmt, u24)                                                             \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y0_avx2, fxdi_remap_row_##fmt##_c2_avx2, u24, 0u, 0u) \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y1_avx2, fxdi_remap_row_##fmt##_c2_avx2, u24, 0u, 1u) \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_avx2, fxdi_remap_row_##fmt##_c4_avx2, u24, 1u, 0u) \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_avx2, fxdi_remap_row_##fmt##_c4_avx2, u24, 1u, 1u)
-
-LANES_422(coord_u16, 0u)
-LANES_422(coord_u24, 1u)
-
-#define LANE_FNS_422(fmt, arch)                                                          \
-    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,           \
-     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
-
-const fxdi_kernel_set_422 fxdi_kernels_422_avx2 = {
-    "avx2",
-    {LANE_FNS_422(coord_u16, avx2), LANE_FNS_422(coord_u24, avx2), LANE_FNS_422(weights, sse2)},
-    {{16, 16, 8, 8}, {16, 16, 8, 8}, {8, 8, 4, 4}},
-};
 
 #endif /* FXDI_HAVE_AVX2: packed 4:2:2 */

@@ -13,8 +13,23 @@
 
 /* Output layouts of a row: lane 0 is a row of nch interleaved channels
  * (a plane of GRAY8, NV12's UV, RGB24, RGBA...); lane 1 + L is lane L of a
- * packed 4:2:2 row (remap_422.h: L = 2 uv + off), which fills and reads
- * only its own bytes. */
+ * packed 4:2:2 row, which fills and reads only its own bytes.
+ *
+ * Packed 4:2:2 lanes. A YUYV or UYVY frame is remapped as two sample lanes
+ * of one plane: the luma lane (one sample a pixel, a pixel every 2 bytes)
+ * through the map's full plane, the chroma lane (U at +0 and V at +2 of a
+ * chroma column, a column every 4 bytes) through its 4:2:2 chroma plane.
+ * Lane L = 2 uv + off (uv 0 luma, 1 chroma) starts at byte `off` of a row:
+ * YUYV luma 0, chroma 1; UYVY luma 1, chroma 0. Pixel x of source row y is
+ * at src[y ss + 2x + off], chroma column c at src[y ss + 4c + off] (U) and
+ * 2 bytes after it (V); output pixel i at d[2i + off], column i at
+ * d[4i + off] and d[4i + off + 2]. The SIMD path (dispatch.c) reads a lane
+ * as a plane of 2 (luma) or 4 (chroma) interleaved channels from the
+ * plane's first byte (so every read stays inside the plane's
+ * (sh - 1) ss + 2 sw or 4 sw bytes), remaps a chunk of it with the
+ * architecture's planar kernel into a buffer, and merges the lane's bytes
+ * into the output row with the architecture's merge (below), leaving the
+ * other lane's bytes as they were. */
 
 /* The scalar reference (remap_ref.c): n dense entries at e (mp's entry
  * format, frac_bits, weight_bits) into n pixels of nch channels at d, or of
@@ -26,8 +41,10 @@ void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const u
 void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                    size_t ss, uint8_t *d, unsigned lane, const uint8_t *fill);
 
-/* The kernels a plan binds (dispatch.c): one architecture's row, mesh and
- * packed 4:2:2 lane kernels; a NULL set is the scalar reference. */
+/* The kernels a plan binds (dispatch.c): one architecture's row and mesh
+ * kernels and its packed 4:2:2 lane merge; NULL is the scalar reference.
+ * merge(d, t, bytes, off): d's bytes of parity off from t, the others kept,
+ * `bytes` a multiple of merge_bytes. */
 struct fxdi_kernel_set;
 struct fxdi_mesh_set;
 typedef struct fxdi_kernels {
@@ -35,7 +52,8 @@ typedef struct fxdi_kernels {
     const char *name;
     const struct fxdi_kernel_set *rows;
     const struct fxdi_mesh_set *mesh;
-    const struct fxdi_kernel_set *lanes;
+    void (*merge)(uint8_t *d, const uint8_t *t, size_t bytes, unsigned off);
+    unsigned merge_bytes;
 } fxdi_kernels;
 
 /* Kernel k's set (FXD_KERNEL_AUTO: the fastest this build and CPU offer);
@@ -129,9 +147,8 @@ typedef void (*fxdi_row_fn)(const uint8_t *e, uint32_t n, const uint8_t *src, si
     void name(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,       \
               uint32_t sh, uint8_t *d, const uint8_t *fill, unsigned bits)
 
-/* The kernels of one architecture: [entry format - 1][nch - 1] (the lane
- * kernels of remap_422.h: [entry format - 1][lane L]); a NULL kernel means
- * the scalar path; step is a power of two. */
+/* The kernels of one architecture: [entry format - 1][nch - 1]; a NULL
+ * kernel means the scalar path; step is a power of two. */
 typedef struct fxdi_kernel_set {
     const char *name;
     fxdi_row_fn fn[3][4];
@@ -171,14 +188,20 @@ typedef struct fxdi_kernel_set {
     FXDI_ROW_KERNEL(fxdi_remap_row_weights_c3_##arch);   \
     FXDI_ROW_KERNEL(fxdi_remap_row_weights_c4_##arch)
 
+#define FXDI_DECLARE_MERGE(arch) \
+    void fxdi_merge_lane_##arch(uint8_t *d, const uint8_t *t, size_t bytes, unsigned off)
+
 #if FXDI_HAVE_SSE2
 FXDI_DECLARE_KERNELS(sse2);
+FXDI_DECLARE_MERGE(sse2);
 #endif
 #if FXDI_HAVE_AVX2
 FXDI_DECLARE_KERNELS(avx2);
+FXDI_DECLARE_MERGE(avx2);
 #endif
 #if FXDI_HAVE_NEON
 FXDI_DECLARE_KERNELS(neon);
+FXDI_DECLARE_MERGE(neon);
 #endif
 
 /* ---- Mesh row kernels -------------------------------------------------------

@@ -474,75 +474,16 @@ typedef int fxdi_remap_neon_empty; /* ISO C wants a declaration in every file */
 #endif
 
 /* ---- packed 4:2:2 ------------------------------------------------------------------
- * The lane kernels of remap_422.h (YUYV, UYVY), as in remap_sse2.c: the
- * lane read as a plane of 2 (luma) or 4 (chroma) interleaved channels from
- * the plane's first byte, a chunk at a time through row_loop above (the
- * planar kernels) into a buffer on the stack, then the lane's bytes
- * (parity off) blended into the output row 16 bytes at a time (vbsl), the
- * other lane's kept. Steps: 8 pixels, 8 columns (the 4-channel step).
- */
+ * The lane merge of remap_internal.h ("Packed 4:2:2 lanes"): d's bytes of
+ * parity off (0 even, 1 odd) from t, 16 at a time (vbsl), the others kept. */
 #if FXDI_HAVE_NEON
 
-#include "remap_422.h"
-
-#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
-
-/* d's bytes of parity off (0 even, 1 odd) from t, 16 at a time. */
-FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+void fxdi_merge_lane_neon(uint8_t *d, const uint8_t *t, size_t bytes, unsigned off)
 {
     const uint8x16_t m = vreinterpretq_u8_u16(vdupq_n_u16(off ? 0xFF00u : 0x00FFu));
     size_t i;
     for (i = 0; i < bytes; i += 16)
         vst1q_u8(d + i, vbslq_u8(m, vld1q_u8(t + i), vld1q_u8(d + i)));
 }
-
-FXDI_INLINE void lane_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint8_t *d,
-                           const uint8_t *fill, const unsigned kind, const unsigned uv,
-                           const unsigned off, const unsigned bits)
-{
-    const unsigned nch = uv ? 4u : 2u, es = kind == 0u ? 4u : kind == 1u ? 6u : 12u;
-    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
-    uint32_t i, m;
-    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
-    if (uv)
-        f4[off + 2u] = fill[1];
-    for (i = 0; i < n; i += m) {
-        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
-        row_loop(e + (size_t)i * es, m, src, ss, tmp, f4, kind, nch, bits);
-        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
-    }
-}
-
-#define KERNEL_422(name, kind, uv, off, b5, b6, b7, b8)                                  \
-    FXDI_ROW_KERNEL(name)                                                                \
-    {                                                                                    \
-        (void)sw;                                                                        \
-        (void)sh;                                                                        \
-        switch (bits) {                                                                  \
-        case b5: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b5); break;            \
-        case b6: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b6); break;            \
-        case b7: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b7); break;            \
-        default: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b8); break;            \
-        }                                                                                \
-    }
-#define LANES_422(fmt, kind, b5, b6, b7, b8)                                             \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y0_neon, kind, 0u, 0u, b5, b6, b7, b8)           \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y1_neon, kind, 0u, 1u, b5, b6, b7, b8)           \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_neon, kind, 1u, 0u, b5, b6, b7, b8)          \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_neon, kind, 1u, 1u, b5, b6, b7, b8)
-
-LANES_422(coord_u16, 0u, 5, 6, 7, 8)
-LANES_422(coord_u24, 1u, 5, 6, 7, 8)
-LANES_422(weights, 2u, 10, 12, 14, 14)
-
-#define LANE_FNS_422(fmt, arch)                                                           \
-    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,            \
-     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
-
-const fxdi_kernel_set_422 fxdi_kernels_422_neon = {
-    "neon",
-    {LANE_FNS_422(coord_u16, neon), LANE_FNS_422(coord_u24, neon), LANE_FNS_422(weights, neon)},
-    {{8, 8, 8, 8}, {8, 8, 8, 8}, {8, 8, 8, 8}},
-};
 
 #endif /* FXDI_HAVE_NEON: packed 4:2:2 */

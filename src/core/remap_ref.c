@@ -106,7 +106,7 @@ void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const u
 #endif
 }
 
-/* The same for 4:2:2 lane L = 2 uv + off (remap_422.h): src and d are the
+/* The same for 4:2:2 lane L = 2 uv + off (remap_internal.h): src and d are the
  * plane's and the row's first byte, the lane starts `off` bytes in. */
 void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                    size_t ss, uint8_t *d, unsigned lane, const uint8_t *fill)

@@ -563,25 +563,11 @@ typedef int fxdi_remap_sse2_empty; /* ISO C wants a declaration in every file */
 #endif
 
 /* ---- packed 4:2:2 ------------------------------------------------------------------
- * The lane kernels of remap_422.h (YUYV, UYVY). A lane is read as a plane
- * of interleaved channels, the luma lane as 2 (Y and the chroma byte
- * beside it), the chroma lane as 4 (a macropixel), starting at the
- * plane's first byte so every read stays inside the plane: row_loop above
- * (the planar kernels, fast paths and all) remaps a chunk of it into a
- * buffer on the stack, and the lane's bytes (every second one: parity off)
- * are blended into the output row 16 bytes at a time, the other lane's
- * bytes kept. The discarded channels cost arithmetic, not correctness: the
- * lane's channels are exactly the planar kernel's, which are the scalar
- * reference's. Steps: luma 8 pixels, chroma 4 columns (16 bytes).
- */
+ * The lane merge of remap_internal.h ("Packed 4:2:2 lanes"): d's bytes of
+ * parity off (0 even, 1 odd) from t, 16 at a time, the others kept. */
 #if FXDI_HAVE_SSE2
 
-#include "remap_422.h"
-
-#define LANE_CHUNK 64u /* pixels or columns a pass: at most 256 bytes of stack */
-
-/* d's bytes of parity off (0 even, 1 odd) from t, 16 at a time. */
-FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const unsigned off)
+void fxdi_merge_lane_sse2(uint8_t *d, const uint8_t *t, size_t bytes, unsigned off)
 {
     const __m128i m = SET16(off ? 0xFF00u : 0x00FFu);
     size_t i;
@@ -592,54 +578,5 @@ FXDI_INLINE void merge_lane(uint8_t *d, const uint8_t *t, size_t bytes, const un
                          _mm_or_si128(_mm_and_si128(a, m), _mm_andnot_si128(m, b)));
     }
 }
-
-FXDI_INLINE void lane_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint8_t *d,
-                           const uint8_t *fill, const unsigned kind, const unsigned uv,
-                           const unsigned off, const unsigned F)
-{
-    const unsigned nch = uv ? 4u : 2u, es = kind == 0u ? 4u : kind == 1u ? 6u : 12u;
-    uint8_t tmp[LANE_CHUNK * 4u], f4[4];
-    uint32_t i, m;
-    f4[0] = f4[1] = f4[2] = f4[3] = fill[0]; /* the lane's channels: Y, or U at off, V at off + 2 */
-    if (uv)
-        f4[off + 2u] = fill[1];
-    for (i = 0; i < n; i += m) {
-        m = n - i < LANE_CHUNK ? n - i : LANE_CHUNK;
-        row_loop(e + (size_t)i * es, m, src, ss, tmp, f4, kind, nch, F);
-        merge_lane(d + (size_t)i * nch, tmp, (size_t)m * nch, off);
-    }
-}
-
-#define KERNEL_422(name, kind, uv, off, b5, b6, b7, b8)                                 \
-    FXDI_ROW_KERNEL(name)                                                               \
-    {                                                                                   \
-        (void)sw;                                                                       \
-        (void)sh;                                                                       \
-        switch (bits) {                                                                 \
-        case b5: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b5); break;           \
-        case b6: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b6); break;           \
-        case b7: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b7); break;           \
-        default: lane_loop(e, n, src, ss, d, fill, kind, uv, off, b8); break;           \
-        }                                                                               \
-    }
-#define LANES_422(fmt, kind, b5, b6, b7, b8)                                            \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y0_sse2, kind, 0u, 0u, b5, b6, b7, b8)          \
-    KERNEL_422(fxdi_remap_row422_##fmt##_y1_sse2, kind, 0u, 1u, b5, b6, b7, b8)          \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv0_sse2, kind, 1u, 0u, b5, b6, b7, b8)         \
-    KERNEL_422(fxdi_remap_row422_##fmt##_uv1_sse2, kind, 1u, 1u, b5, b6, b7, b8)
-
-LANES_422(coord_u16, 0u, 5, 6, 7, 8)
-LANES_422(coord_u24, 1u, 5, 6, 7, 8)
-LANES_422(weights, 2u, 10, 12, 14, 14)
-
-#define LANE_FNS_422(fmt, arch)                                                          \
-    {fxdi_remap_row422_##fmt##_y0_##arch, fxdi_remap_row422_##fmt##_y1_##arch,           \
-     fxdi_remap_row422_##fmt##_uv0_##arch, fxdi_remap_row422_##fmt##_uv1_##arch}
-
-const fxdi_kernel_set_422 fxdi_kernels_422_sse2 = {
-    "sse2",
-    {LANE_FNS_422(coord_u16, sse2), LANE_FNS_422(coord_u24, sse2), LANE_FNS_422(weights, sse2)},
-    {{8, 8, 4, 4}, {8, 8, 4, 4}, {8, 8, 4, 4}},
-};
 
 #endif /* FXDI_HAVE_SSE2: packed 4:2:2 */

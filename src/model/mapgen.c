@@ -200,13 +200,7 @@ int fxd_mapgen_build(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t sr
     if (st == FXD_OK && text_len > 0)
         st = fxd_mapw_add_text(&w, o.text, text_len);
     if (st == FXD_OK)
-        st = fxd_mapw_size(&w, &end);
-    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, end) != 0) {
-        mem = NULL;
-        st = FXD_E_NOMEM;
-    }
-    if (st == FXD_OK)
-        st = fxd_mapw_write(&w, mem, end);
+        st = fxdi_mapw_alloc_write(&w, &mem, &end);
     if (st == FXD_OK) {
         for (k = 0; k < np; k++)
             fill_map(fxd_mapw_payload(&w, k), &pl[k], k != 0, o.frac_bits, fn, ctx);
@@ -233,4 +227,17 @@ int fxd_mapgen_lens(const fxd_lens *lens, const fxd_view *view, const fxd_mapgen
     lv.view = view;
     return fxd_mapgen_build(view->width, view->height, lens->width, lens->height,
                             fxd_lens_view_coord, &lv, opts, out, out_len);
+}
+
+int fxdi_mapw_alloc_write(fxd_map_writer *w, void **mem, size_t *len)
+{
+    int st = fxd_mapw_size(w, len);
+    *mem = NULL;
+    if (st != FXD_OK)
+        return st;
+    if (posix_memalign(mem, FXD_MAP_ALIGN, *len) != 0) {
+        *mem = NULL;
+        return FXD_E_NOMEM;
+    }
+    return fxd_mapw_write(w, *mem, *len);
 }

@@ -7,6 +7,7 @@
 #ifndef FXD_MODEL_MAPGEN_INTERNAL_H
 #define FXD_MODEL_MAPGEN_INTERNAL_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "fxdewarp/mapfile.h"
@@ -37,5 +38,13 @@ static inline uint32_t siting_plane(fxd_chroma_siting siting)
 {
     return siting == FXD_SITING_422 ? FXD_PLANE_CHROMA422 : FXD_PLANE_CHROMA;
 }
+
+/* The map w describes laid out in a new buffer (mapgen.c): its size from
+ * the writer, a buffer aligned to FXD_MAP_ALIGN (*mem, free() it; NULL on
+ * failure), the header and sections written; the caller fills the
+ * payloads and calls fxd_mapw_finish. FXD_OK, the writer's status or
+ * FXD_E_NOMEM. */
+struct fxd_map_writer;
+int fxdi_mapw_alloc_write(struct fxd_map_writer *w, void **mem, size_t *len);
 
 #endif /* FXD_MODEL_MAPGEN_INTERNAL_H */

@@ -87,13 +87,7 @@ int fxd_mesh_write(uint32_t out_w, uint32_t out_h, uint32_t src_w, uint32_t src_
     if (st == FXD_OK && text_len > 0u)
         st = fxd_mapw_add_text(&w, text, text_len);
     if (st == FXD_OK)
-        st = fxd_mapw_size(&w, &end);
-    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, end) != 0) {
-        mem = NULL;
-        st = FXD_E_NOMEM;
-    }
-    if (st == FXD_OK)
-        st = fxd_mapw_write(&w, mem, end);
+        st = fxdi_mapw_alloc_write(&w, &mem, &end);
     if (st == FXD_OK)
         st = fxd_mapw_finish(&w);
     if (st != FXD_OK) {

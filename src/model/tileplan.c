@@ -15,6 +15,7 @@
 #include "fxdewarp/model.h"
 #include "fxdewarp/status.h"
 #include "fxdewarp/tile.h"
+#include "mapgen_internal.h"
 
 /* The source rectangles of one plane's tw x th output tiles, raster order. */
 static int plane_plan(const fxd_map_plane *mp, uint32_t tw, uint32_t th, fxd_rect **out)
@@ -93,13 +94,7 @@ int fxd_map_add_tiles(const uint8_t *map, size_t len, uint32_t tile_w, uint32_t 
         st = fxd_mapw_add_tiles(&w, i == 0u ? FXD_PLANE_FULL : FXD_PLANE_CHROMA, tw[i], th[i],
                                 plan[i]);
     if (st == FXD_OK)
-        st = fxd_mapw_size(&w, &end);
-    if (st == FXD_OK && posix_memalign(&mem, FXD_MAP_ALIGN, end) != 0) {
-        mem = NULL;
-        st = FXD_E_NOMEM;
-    }
-    if (st == FXD_OK)
-        st = fxd_mapw_write(&w, mem, end);
+        st = fxdi_mapw_alloc_write(&w, &mem, &end);
     if (st == FXD_OK)
         st = fxd_mapw_finish(&w);
     if (st == FXD_OK) {

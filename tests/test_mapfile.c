@@ -329,38 +329,6 @@ static void test_crc32_known_values(void **state)
 
 /* ---- The worked example of docs/mapfile.md ------------------------------ */
 
-/* Parse the hex dump between "<!-- example-begin -->" and
- * "<!-- example-end -->": lines "OFFSET: HH HH ..." */
-static size_t read_doc_example(uint8_t *out, size_t cap)
-{
-    const char *paths[] = {"docs/mapfile.md", "../docs/mapfile.md", "../../docs/mapfile.md"};
-    char line[512];
-    FILE *fp = NULL;
-    size_t n = 0, i;
-    int in = 0;
-    for (i = 0; i < 3 && fp == NULL; i++)
-        fp = fopen(paths[i], "r");
-    assert_non_null(fp);
-    while (fgets(line, sizeof line, fp)) {
-        char *p;
-        if (strstr(line, "<!-- example-begin -->")) { in = 1; continue; }
-        if (strstr(line, "<!-- example-end -->")) break;
-        if (!in || (p = strchr(line, ':')) == NULL || line[0] < '0' || line[0] > '9')
-            continue;
-        for (p++, i = 0; i < 16; i++) { /* 16 bytes a line, then a note */
-            unsigned v;
-            int used;
-            if (sscanf(p, " %2x%n", &v, &used) != 1)
-                break;
-            assert_true(n < cap);
-            out[n++] = (uint8_t)v;
-            p += used;
-        }
-    }
-    fclose(fp);
-    return n;
-}
-
 /* The example: a 2x2 output from a 4x3 source, F = 5, coordinate kind with
  * u16 entries; output pixel (0,0) has no source. */
 static int example_fn(void *ctx, double u, double v, double *sx, double *sy)
@@ -383,7 +351,7 @@ static void test_worked_example(void **state)
     o.frac_bits = 5;
     o.text = "made: example\n";
     assert_int_equal(fxd_mapgen_build(2, 2, 4, 3, example_fn, NULL, &o, &buf, &len), FXD_OK);
-    n = read_doc_example(doc, sizeof doc);
+    n = tu_doc_hexdump("<!-- example-begin -->", "<!-- example-end -->", doc, sizeof doc);
     if (n != len || memcmp(doc, buf, len) != 0) {
         size_t i;
         print_error("writer output (%zu bytes) differs from docs/mapfile.md (%zu bytes):\n", len, n);

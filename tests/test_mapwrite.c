@@ -229,37 +229,6 @@ static void test_put_entry(void **state)
 
 /* ---- The worked example of docs/mapfile.md ----------------------------------- */
 
-static size_t read_doc_dump(const char *begin, const char *end, uint8_t *out, size_t cap)
-{
-    const char *paths[] = {"docs/mapfile.md", "../docs/mapfile.md", "../../docs/mapfile.md"};
-    char line[512];
-    FILE *fp = NULL;
-    size_t n = 0, i;
-    int in = 0;
-    for (i = 0; i < 3 && fp == NULL; i++)
-        fp = fopen(paths[i], "r");
-    if (fp == NULL)
-        return 0;
-    while (fgets(line, sizeof line, fp)) {
-        char *p;
-        if (strstr(line, begin)) { in = 1; continue; }
-        if (strstr(line, end)) break;
-        if (!in || (p = strchr(line, ':')) == NULL || line[0] < '0' || line[0] > '9')
-            continue;
-        for (p++, i = 0; i < 16; i++) {
-            unsigned v;
-            int used;
-            if (sscanf(p, " %2x%n", &v, &used) != 1)
-                break;
-            assert_true(n < cap);
-            out[n++] = (uint8_t)v;
-            p += used;
-        }
-    }
-    fclose(fp);
-    return n;
-}
-
 /* Both worked examples, written with the writer from their tables. */
 static void test_worked_examples(void **state)
 {
@@ -273,7 +242,7 @@ static void test_worked_examples(void **state)
     static const uint32_t cnt[3] = {1, 2, 1}, sp[8] = {1, 6, 0, 2, 3, 6, 0, 6};
     (void)state;
 
-    n = read_doc_dump("<!-- example-begin -->", "<!-- example-end -->", doc, sizeof doc);
+    n = tu_doc_hexdump("<!-- example-begin -->", "<!-- example-end -->", doc, sizeof doc);
     if (n == 0) {
         print_message("docs/mapfile.md not found from the working directory\n");
         skip();
@@ -293,7 +262,7 @@ static void test_worked_examples(void **state)
     assert_int_equal(fxd_map_open(&m, b, len), FXD_OK);
     free(b);
 
-    n = read_doc_dump("<!-- mesh-example-begin -->", "<!-- mesh-example-end -->", doc, sizeof doc);
+    n = tu_doc_hexdump("<!-- mesh-example-begin -->", "<!-- mesh-example-end -->", doc, sizeof doc);
     assert_int_equal(fxd_mapw_init(&w, 6, 3, 8, 6, FXD_SITING_NONE), FXD_OK);
     assert_int_equal(fxd_mapw_add_mesh(&w, FXD_PLANE_FULL, 5, 2, FXD_EFMT_VERTEX_S16, v), FXD_OK);
     assert_int_equal(fxd_mapw_add_spans(&w, FXD_PLANE_FULL, cnt, sp), FXD_OK);

@@ -1089,36 +1089,6 @@ static void test_case_a_size(void **state)
 
 /* ---- The worked example of docs/mapfile.md --------------------------------- */
 
-static size_t read_doc_block(const char *begin, const char *end, uint8_t *out, size_t cap)
-{
-    const char *paths[] = {"docs/mapfile.md", "../docs/mapfile.md", "../../docs/mapfile.md"};
-    char line[512];
-    FILE *fp = NULL;
-    size_t n = 0, i;
-    int in = 0;
-    for (i = 0; i < 3 && fp == NULL; i++)
-        fp = fopen(paths[i], "r");
-    assert_non_null(fp);
-    while (fgets(line, sizeof line, fp)) {
-        char *p;
-        if (strstr(line, begin)) { in = 1; continue; }
-        if (strstr(line, end)) break;
-        if (!in || (p = strchr(line, ':')) == NULL || line[0] < '0' || line[0] > '9')
-            continue;
-        for (p++, i = 0; i < 16; i++) {
-            unsigned v;
-            int used;
-            if (sscanf(p, " %2x%n", &v, &used) != 1)
-                break;
-            assert_true(n < cap);
-            out[n++] = (uint8_t)v;
-            p += used;
-        }
-    }
-    fclose(fp);
-    return n;
-}
-
 /* The example: a 6x3 output of an 8x6 source, F = 5, s = 2. The model
  * sends (u, v) to (1.25u + 0.5, v + 0.25) everywhere (the vertices), but
  * output pixels (0, 0) and (2, 1) have no source. */
@@ -1153,7 +1123,7 @@ static void test_worked_example(void **state)
     o.vertex_fn = mesh_example_vertex;
     assert_int_equal(fxd_mapgen_mesh(6, 3, 8, 6, mesh_example_fn, NULL, &o, &buf, &len, &st),
                      FXD_OK);
-    n = read_doc_block("<!-- mesh-example-begin -->", "<!-- mesh-example-end -->", doc, sizeof doc);
+    n = tu_doc_hexdump("<!-- mesh-example-begin -->", "<!-- mesh-example-end -->", doc, sizeof doc);
     if (n != len || memcmp(doc, buf, len) != 0) {
         size_t i;
         print_error("writer output (%zu bytes) differs from docs/mapfile.md (%zu bytes):\n", len, n);

@@ -1,6 +1,7 @@
 /*
  * testutil.c - see testutil.h.
  */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -180,4 +181,43 @@ uint8_t *tu_aligned_copy(const void *src, size_t len)
         abort();
     memcpy(p, src, len);
     return p;
+}
+
+size_t tu_doc_hexdump(const char *begin, const char *end, uint8_t *out, size_t cap)
+{
+    static const char *const paths[] = {"docs/mapfile.md", "../docs/mapfile.md",
+                                        "../../docs/mapfile.md"};
+    char line[512];
+    FILE *fp = NULL;
+    size_t n = 0, i;
+    int in = 0;
+    for (i = 0; i < 3 && fp == NULL; i++)
+        fp = fopen(paths[i], "r");
+    if (fp == NULL)
+        return 0;
+    while (fgets(line, sizeof line, fp)) {
+        char *p;
+        if (strstr(line, begin)) {
+            in = 1;
+            continue;
+        }
+        if (strstr(line, end))
+            break;
+        if (!in || (p = strchr(line, ':')) == NULL || line[0] < '0' || line[0] > '9')
+            continue;
+        for (p++, i = 0; i < 16; i++) { /* 16 bytes a line, then a note */
+            unsigned v;
+            int used;
+            if (sscanf(p, " %2x%n", &v, &used) != 1)
+                break;
+            if (n == cap) {
+                fclose(fp);
+                return (size_t)-1;
+            }
+            out[n++] = (uint8_t)v;
+            p += used;
+        }
+    }
+    fclose(fp);
+    return n;
 }

@@ -21,6 +21,13 @@ double tu_rng_unit(tu_rng *r);                /* [0, 1) */
  * functions of a position: the suites' random maps. */
 uint32_t tu_hash3(uint32_t a, uint32_t b, uint32_t c);
 
+/* The bytes of a hex dump in docs/mapfile.md between the lines holding
+ * `begin` and `end` (lines "OFFSET: HH HH ... note", 16 bytes at most a
+ * line), found from the working directory or one or two levels below the
+ * tree. 0 when the page is not found; (size_t)-1 when the dump holds more
+ * than cap bytes. */
+size_t tu_doc_hexdump(const char *begin, const char *end, uint8_t *out, size_t cap);
+
 /* A buffer with TU_GUARD canary bytes before and after its `len` bytes. */
 #define TU_GUARD 64
 typedef struct tu_buf { uint8_t *raw; uint8_t *p; size_t len; } tu_buf;

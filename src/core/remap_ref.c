@@ -88,8 +88,8 @@ static inline void ref_loop(const uint8_t *e, uint32_t n, const uint8_t *src, si
 }
 
 /* n entries of a dense row (mp's entry format) into n pixels of nch
- * channels. Unless FXD_SMALL_CODE, the switch on nch lets the compiler
- * specialise the loop for a constant channel count. */
+ * channels. Unless FXD_SMALL_CODE, the switches let the compiler
+ * specialise the loop for a constant entry format and channel count. */
 void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                   size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill)
 {
@@ -97,12 +97,19 @@ void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const u
 #if FXD_SMALL_CODE
     ref_loop(e, n, src, ss, d, nch, 1, nch, fill, f, F, nb);
 #else
-    switch (nch) {
-    case 1: ref_loop(e, n, src, ss, d, 1, 1, 1, fill, f, F, nb); break;
-    case 2: ref_loop(e, n, src, ss, d, 2, 1, 2, fill, f, F, nb); break;
-    case 3: ref_loop(e, n, src, ss, d, 3, 1, 3, fill, f, F, nb); break;
-    default: ref_loop(e, n, src, ss, d, 4, 1, 4, fill, f, F, nb); break;
+#define FXD_REF_NCH(fmt)                                                          \
+    switch (nch) {                                                                \
+    case 1: ref_loop(e, n, src, ss, d, 1, 1, 1, fill, fmt, F, nb); break;         \
+    case 2: ref_loop(e, n, src, ss, d, 2, 1, 2, fill, fmt, F, nb); break;         \
+    case 3: ref_loop(e, n, src, ss, d, 3, 1, 3, fill, fmt, F, nb); break;         \
+    default: ref_loop(e, n, src, ss, d, 4, 1, 4, fill, fmt, F, nb); break;        \
     }
+    switch (f) {
+    case FXD_EFMT_COORD_U16: FXD_REF_NCH(FXD_EFMT_COORD_U16) break;
+    case FXD_EFMT_COORD_U24: FXD_REF_NCH(FXD_EFMT_COORD_U24) break;
+    default: FXD_REF_NCH(FXD_EFMT_WEIGHTS_U16) break;
+    }
+#undef FXD_REF_NCH
 #endif
 }
 

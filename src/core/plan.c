@@ -12,9 +12,9 @@
 #include "fxdewarp/tile.h"
 #include "remap_internal.h"
 
-void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
-                      unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
-                      const uint8_t *fill, uint32_t y0, uint32_t y1)
+void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
+                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
+                    uint32_t y0, uint32_t y1)
 {
     uint32_t y;
     if (mp->type == FXD_SECT_MESH) { /* mesh.c: positions from the vertex grid */

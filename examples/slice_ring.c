@@ -5,14 +5,12 @@
  *
  *   slice_ring MAP [SLICE]      (GRAY8; SLICE defaults to 16 rows)
  *
- * The ring holds N rows plus a mirror of its first M - 1 rows (M: the
- * tallest band window): the sensor writes row r at ring row r mod N, and
- * also at N + (r mod N) when that is below M - 1, so every band's window,
- * rows [first, last], is contiguous at ring row first mod N. N and M come
- * from the plan's slice table (fxd_slice_ring_rows). The result is checked
- * against the whole frame remapped at once, and the ring's size printed
- * beside the frame's. Exit 0 when the bytes agree, 1 when they differ,
- * 2 on a bad argument or map.
+ * The ring holds N rows, the fewest the plan's slice table allows
+ * (fxd_slice_ring_rows): the sensor writes source row r over ring row
+ * r mod N, and fxd_plan_run_ring() reads the ring modulo N, so a band may
+ * read across its end. The result is checked against the whole frame
+ * remapped at once, and the ring's size printed beside the frame's. Exit
+ * 0 when the bytes agree, 1 when they differ, 2 on a bad argument or map.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,7 +37,7 @@ int main(int argc, char **argv)
     uint32_t N, M, arrived = 0, next = 0, x, y, bands_run = 0;
     fxd_map map;
     fxd_plan plan;
-    fxd_const_image src, win;
+    fxd_const_image src, rg;
     fxd_image dst;
     int st;
 
@@ -65,10 +63,10 @@ int main(int argc, char **argv)
         free(file);
         return 2;
     }
-    if (M == 0u)
-        M = 1u; /* a map that reads nothing */
+    if (N == 0u)
+        N = 1u; /* a map that reads nothing */
     frame = malloc(ss * map.src_height);
-    ring = malloc(ss * (N + M - 1u));
+    ring = malloc(ss * N);
     whole = malloc(ds * map.out_height);
     out = malloc(ds * map.out_height);
     if (frame == NULL || ring == NULL || whole == NULL || out == NULL) {
@@ -97,14 +95,14 @@ int main(int argc, char **argv)
 
     /* the pipeline: a slice arrives, every band whose rows are in runs */
     dst.data[0] = out;
-    memset(ring, 0, ss * (N + M - 1u));
+    memset(ring, 0, ss * N);
+    rg = src;
+    rg.height = N;
+    rg.data[0] = ring;
     while (next < plan.nbands) {
         const uint32_t to = map.src_height - arrived < slice ? map.src_height : arrived + slice;
-        for (; arrived < to; arrived++) { /* the sensor's DMA */
+        for (; arrived < to; arrived++) /* the sensor's DMA */
             memcpy(ring + (size_t)(arrived % N) * ss, frame + (size_t)arrived * ss, ss);
-            if (arrived % N + 1u < M)
-                memcpy(ring + (size_t)(N + arrived % N) * ss, frame + (size_t)arrived * ss, ss);
-        }
         while (next < plan.nbands) {
             const uint32_t y0 = next * plan.band_h;
             const uint32_t y1 = y0 + plan.band_h < map.out_height ? y0 + plan.band_h
@@ -113,12 +111,9 @@ int main(int argc, char **argv)
             (void)fxd_plan_band_rows(&plan, y0, y1, &first, &last);
             if (first <= last && last >= arrived)
                 break; /* wait for the next slice */
-            if (first > last)
-                first = last = arrived - 1u; /* reads nothing: any row */
-            win = src;
-            win.height = last - first + 1u;
-            win.data[0] = ring + (size_t)(first % N) * ss;
-            st = fxd_plan_run_window(&plan, &win, first, &dst, NULL, y0, y1);
+            /* the ring holds the last N rows that arrived */
+            st = fxd_plan_run_ring(&plan, &rg, arrived > N ? arrived - N : 0u, &dst, NULL, y0,
+                                   y1);
             if (st != FXD_OK) {
                 fprintf(stderr, "slice_ring: band %u: %s\n", next, fxd_status_str(st));
                 return 2;
@@ -129,10 +124,9 @@ int main(int argc, char **argv)
     }
     st = memcmp(whole, out, ds * map.out_height) == 0 ? 0 : 1;
     printf("slice_ring: %ux%u -> %ux%u, %u bands of %u rows (kernel %s), %u-row slices: "
-           "ring %u rows + %u mirrored = %u of %u source rows (%.1f%%): %s\n",
+           "ring %u of %u source rows (%.1f%%; tallest band window %u): %s\n",
            map.src_width, map.src_height, map.out_width, map.out_height, bands_run, plan.band_h,
-           fxd_plan_kernel_name(&plan), slice, N, M - 1u, N + M - 1u, map.src_height,
-           100.0 * (N + M - 1u) / map.src_height,
+           fxd_plan_kernel_name(&plan), slice, N, map.src_height, 100.0 * N / map.src_height, M,
            st == 0 ? "the same bytes as the whole frame" : "DIFFERS from the whole frame");
     free(frame);
     free(ring);

@@ -1646,6 +1646,14 @@ static void test_st_window(void **state)
         assert_int_equal(dst[k], 0x77);
     win.height++;
     assert_int_equal(fxd_plan_run_window(&plan, &win, first, &out, NULL, 0, 32), FXD_OK);
+    /* a ring whose oldest row is one past the band's first */
+    memset(dst, 0x77, 32 * 32);
+    win.height = 40;
+    win.data[0] = src;
+    EXPECT_ST(fxd_plan_run_ring(&plan, &win, first + 1u, &out, NULL, 0, 32), FXD_E_WINDOW,
+              "ring lacking the band's first row");
+    for (k = 0; k < 32u * 32u; k++)
+        assert_int_equal(dst[k], 0x77);
     free(src);
     free(dst);
     free(buf);

@@ -602,88 +602,120 @@ static void test_window_errors(void **state)
     w.width = 30;
     w.fmt = FXD_PIX_I420;
     assert_int_equal(fxd_plan_run_window(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_E_FORMAT);
+    /* the same through a ring */
+    w = *cimg(&src, &cs);
+    assert_int_equal(fxd_plan_run_ring(NULL, &w, 0, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run_ring(&plan, NULL, 0, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_OK);
+    /* a ring whose oldest row is past the first the band reads */
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 2, &dst.img, NULL, 0, 1), FXD_E_WINDOW);
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 20, &dst.img, NULL, 0, 10), FXD_E_SIZE);
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 1, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    w.height = 7; /* a 4:2:0 ring of an odd height */
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_E_ARG);
+    w.height = 20;
+    w.width = 29;
+    assert_int_equal(fxd_plan_run_ring(&plan, &w, 0, &dst.img, NULL, 0, 10), FXD_E_SIZE);
     assert_string_equal(fxd_status_str(FXD_E_WINDOW), "source window lacks rows the band reads");
     tu_image_free(&src);
     tu_image_free(&dst);
     free(buf);
 }
 
-/* A sensor delivering `slice` rows at a time into a ring of N rows plus a
- * mirror of the first M - 1 (the tallest window M): row r goes to ring row
- * r mod N, and also to N + (r mod N) when that is below M - 1, so every
- * window of up to M rows is contiguous at ring row first mod N. Each band
- * runs as soon as its rows are in; what it finds past its window is rows
- * the ring has overwritten or not yet written. */
-static void ring_run(const fxd_map *m, fxd_pixfmt fmt, uint32_t slice, const tu_image *src,
-                     const tu_image *ref, uint32_t *ring_rows)
+/* A sensor delivering `slice` rows at a time into a ring of N rows (N
+ * from fxd_slice_ring_rows, plus `extra`; even for 4:2:0): luma row y goes
+ * to ring row y mod N, 4:2:0 chroma row c to chroma ring row c mod N/2 as
+ * its second luma row arrives. Each band runs, through fxd_plan_run_ring,
+ * as soon as its rows are in; the rest of the ring holds rows overwritten
+ * or not yet written. */
+static void ring_run(const fxd_map *m, fxd_pixfmt fmt, fxd_kernel kernel, uint32_t slice,
+                     uint32_t extra, const tu_image *src, const tu_image *ref,
+                     uint32_t *ring_rows)
 {
+    const unsigned np = fxd_pixfmt_planes(fmt);
+    const int c420 = fxd_pixfmt_is_420(fmt);
+    const uint32_t h = m->src_height;
     fxd_plan plan;
     tu_image out;
     uint32_t N, M, arrived = 0, next = 0;
-    size_t ss = src->img.stride[0];
-    uint8_t *ring;
-    assert_int_equal(fxd_pixfmt_planes(fmt), 1);
+    uint8_t *ring[FXD_MAX_PLANES] = {NULL, NULL, NULL};
+    fxd_const_image w;
+    unsigned p;
     tu_image_alloc(&out, fmt, m->out_width, m->out_height, 0);
-    assert_int_equal(fxd_plan_init(&plan, m, fmt, src->img.stride, out.img.stride,
-                                   FXD_KERNEL_AUTO),
+    assert_int_equal(fxd_plan_init(&plan, m, fmt, src->img.stride, out.img.stride, kernel),
                      FXD_OK);
     assert_int_equal(fxd_slice_ring_rows(&plan, slice, &N, &M), FXD_OK);
     assert_true(N >= M);
-    assert_true(N <= m->src_height);
+    assert_true(N <= h);
     *ring_rows = N;
-    ring = malloc(ss * (N + M - 1u));
-    assert_non_null(ring);
-    memset(ring, 0x5A, ss * (N + M - 1u));
+    N += extra;
+    if (c420)
+        N += N & 1u;
+    memset(&w, 0, sizeof w);
+    w.fmt = fmt;
+    w.width = m->src_width;
+    w.height = N;
+    for (p = 0; p < np; p++) {
+        const size_t bytes = src->img.stride[p] * (p != 0u && c420 ? N / 2u : N);
+        ring[p] = malloc(bytes);
+        assert_non_null(ring[p]);
+        memset(ring[p], 0x5A, bytes);
+        w.data[p] = ring[p];
+        w.stride[p] = src->img.stride[p];
+    }
     while (next < plan.nbands) {
-        const uint32_t to = m->src_height - arrived < slice ? m->src_height : arrived + slice;
-        for (; arrived < to; arrived++) {
-            const uint8_t *row = src->img.data[0] + (size_t)arrived * ss;
-            memcpy(ring + (size_t)(arrived % N) * ss, row, ss);
-            if (arrived % N + 1u < M)
-                memcpy(ring + (size_t)(N + arrived % N) * ss, row, ss);
-        }
+        const uint32_t to = h - arrived < slice ? h : arrived + slice;
+        for (; arrived < to; arrived++)
+            for (p = 0; p < np; p++) {
+                const size_t ss = src->img.stride[p];
+                const int sub = p != 0u && c420;
+                const uint32_t row = sub ? arrived / 2u : arrived, n = sub ? N / 2u : N;
+                if (sub && (arrived & 1u) == 0u && arrived + 1u < h)
+                    continue; /* the chroma row comes with its second luma row */
+                memcpy(ring[p] + (size_t)(row % n) * ss, src->img.data[p] + (size_t)row * ss,
+                       ss);
+            }
         while (next < plan.nbands) {
             const uint32_t y0 = next * plan.band_h;
             const uint32_t y1 = y0 + plan.band_h < m->out_height ? y0 + plan.band_h
                                                                    : m->out_height;
-            uint32_t first, last;
-            fxd_const_image w;
+            uint32_t first, last, oldest = arrived > N ? arrived - N : 0u;
             assert_int_equal(fxd_plan_band_rows(&plan, y0, y1, &first, &last), FXD_OK);
             if (first <= last && last >= arrived)
                 break; /* its rows are not all in */
-            if (first > last)
-                first = last = arrived - 1u;
-            memset(&w, 0, sizeof w);
-            w.fmt = fmt;
-            w.width = m->src_width;
-            w.height = last - first + 1u;
-            w.data[0] = ring + (size_t)(first % N) * ss;
-            w.stride[0] = ss;
-            assert_int_equal(fxd_plan_run_window(&plan, &w, first, &out.img, NULL, y0, y1),
+            if (c420)
+                oldest += oldest & 1u;
+            assert_int_equal(fxd_plan_run_ring(&plan, &w, oldest, &out.img, NULL, y0, y1),
                              FXD_OK);
+            /* a ring one row shorter than the band's reach is refused */
+            if (first <= last && first > 0u && !c420)
+                assert_int_equal(fxd_plan_run_ring(&plan, &w, first + 1u > last ? last : first + 1u,
+                                                   &out.img, NULL, y0, y1),
+                                 FXD_E_WINDOW);
             next++;
         }
     }
     if (!tu_image_equal(&ref->img, &out.img))
-        fail_msg("%s, %u-row slices, ring %u + %u rows: the output differs from the frame's",
-                 fxd_pixfmt_name(fmt), slice, N, M - 1u);
-    free(ring);
+        fail_msg("%s (%s), %u-row slices, ring %u rows: the output differs from the frame's",
+                 fxd_pixfmt_name(fmt), fxd_plan_kernel_name(&plan), slice, N);
+    for (p = 0; p < np; p++)
+        free(ring[p]);
     tu_image_free(&out);
 }
 
 static void test_ring(void **state)
 {
-    static const fxd_pixfmt ring_formats[] = {FXD_PIX_GRAY8, FXD_PIX_RGBA, FXD_PIX_YUYV};
     tu_rng r;
     uint32_t i;
     (void)state;
     tu_rng_seed(&r, 8);
-    for (i = 0; i < 12; i++) {
-        const fxd_pixfmt fmt = ring_formats[i % 3u];
+    for (i = 0; i < 42; i++) {
+        const fxd_pixfmt fmt = formats[i % NFORMATS];
         const int kind = (int)(i % NKINDS);
+        const fxd_kernel kernel = (i / NFORMATS) % 2u ? FXD_KERNEL_SCALAR : FXD_KERNEL_AUTO;
         const uint32_t ow = 2u * (8u + tu_rng_below(&r, 30)), oh = 40u + tu_rng_below(&r, 200);
         const uint32_t sw = 2u * (8u + tu_rng_below(&r, 30)), sh = 30u + tu_rng_below(&r, 200);
-        const uint32_t slice = 1u + tu_rng_below(&r, 20);
+        const uint32_t slice = 1u + tu_rng_below(&r, 20), extra = tu_rng_below(&r, 3) * 7u;
         size_t len;
         uint8_t *buf = make_map(kind, siting_for(fmt, i), ow, oh, sw, sh, 500u + i, &len);
         fxd_map m;
@@ -695,7 +727,7 @@ static void test_ring(void **state)
         tu_image_randomize(&src, &r);
         tu_image_alloc(&ref, fmt, ow, oh, 0);
         assert_int_equal(fxd_remap_frame(&m, cimg(&src, &cs), &ref.img, NULL), FXD_OK);
-        ring_run(&m, fmt, slice, &src, &ref, &n);
+        ring_run(&m, fmt, kernel, slice, extra, &src, &ref, &n);
         tu_image_free(&src);
         tu_image_free(&ref);
         free(buf);
@@ -749,8 +781,8 @@ static void test_example(void **state)
         assert_int_equal(fxd_plan_init(&plan, &m, FXD_PIX_GRAY8, ss, ds, FXD_KERNEL_SCALAR),
                          FXD_OK);
         assert_int_equal(fxd_slice_ring_rows(&plan, 16, &n, &w), FXD_OK);
-        snprintf(want, sizeof want, "16-row slices needs a ring of %u source rows, %u with the "
-                 "mirror", n, n + w - 1u);
+        snprintf(want, sizeof want, "16-row slices needs a ring of %u source rows (of 640; "
+                 "tallest band window %u rows)", n, w);
         snprintf(cmd, sizeof cmd, "%s '%s/fxd-map' info '%s' 2>&1", runner != NULL ? runner : "",
                  bin, path);
         fp = popen(cmd, "r");

@@ -36,6 +36,33 @@
 #define FXD_MESH_CHUNK 32u
 #endif
 
+/* Output pixels of a tile or slice-mode row moved at a time
+ * (src/core/tile.c): a chunk's entries, moved by the source rectangle's
+ * origin, go into FXD_TILE_CHUNK * 12 bytes of stack, and a ring buffer's
+ * passes (plan.h) take as much again and FXD_TILE_CHUNK * 8 more. Larger
+ * chunks mean fewer kernel calls; the default is 32 for an -Os build and
+ * 128 otherwise. */
+#ifndef FXD_TILE_CHUNK
+#if defined(__OPTIMIZE_SIZE__)
+#define FXD_TILE_CHUNK 32u
+#else
+#define FXD_TILE_CHUNK 128u
+#endif
+#endif
+
+/* 1: fxd_status_str() has the texts of the statuses only the host layers
+ * return (FXD_E_NOMEM, FXD_E_IO, FXD_E_PARSE, FXD_E_EOF, FXD_E_TRUNCATED,
+ * FXD_E_MODEL, FXD_E_SITING); 0: it calls them "unknown status", which
+ * saves their bytes where those layers cannot be (a freestanding build
+ * links the core alone). The default follows __STDC_HOSTED__. */
+#ifndef FXD_HOST_TEXTS
+#if defined(__STDC_HOSTED__) && __STDC_HOSTED__ == 0
+#define FXD_HOST_TEXTS 0
+#else
+#define FXD_HOST_TEXTS 1
+#endif
+#endif
+
 /* 1: smallest code where speed and size part ways, the same bytes out
  * (the mesh position generator keeps one clamping loop per entry format
  * instead of a clamp-free copy for stretches that need no clamp). The

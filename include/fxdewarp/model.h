@@ -585,9 +585,9 @@ struct fxd_plan;
  * The smallest ring buffer, in source rows, that lets a sensor delivering
  * `slice` rows at a time (in order, top to bottom) feed every band of the
  * plan's slice table as soon as its rows have arrived, rows freed once no
- * later band reads them (the slice being written counts as held). A ring
- * that keeps every band's window contiguous (docs/architecture.md) adds
- * window - 1 mirrored rows.
+ * later band reads them (the slice being written counts as held): the
+ * height of fxd_plan_run_ring()'s ring. A line buffer that keeps every
+ * band's window contiguous (docs/architecture.md) adds window - 1 rows.
  * @param ring    the ring's rows: the most rows held at once
  * @param window  the tallest band window (fxd_plan_band_rows() of one band)
  * @return FXD_OK; FXD_E_ARG (NULL, slice 0).

@@ -99,11 +99,10 @@ int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t 
                        uint32_t *last);
 
 /**
- * Slice mode: remap output rows [y0, y1) from a window of the source that
- * holds only its rows [first, first + win->height - 1] (a line buffer, or a
- * ring buffer whose rows the window sees in order: see docs/architecture.md
- * for a ring that keeps every window contiguous). The same bytes as
- * fxd_plan_run() on the whole frame, for every map kind and format.
+ * Slice mode, a line buffer: remap output rows [y0, y1) from a window of
+ * the source that holds only its rows [first, first + win->height - 1],
+ * in order. The same bytes as fxd_plan_run() on the whole frame, for
+ * every map kind and format.
  * @param win    width = the map's source width, height = the rows it holds;
  *               data[p] is the window's first row of plane p: source row
  *               `first`, for 4:2:0 chroma row first / 2 (first even); the
@@ -116,6 +115,30 @@ int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t 
  */
 int fxd_plan_run_window(const fxd_plan *plan, const fxd_const_image *win, uint32_t first,
                         const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1);
+
+/**
+ * Slice mode, a ring buffer: remap output rows [y0, y1) from a ring of
+ * N = ring->height rows that holds source row y at ring row y mod N (a
+ * sensor's DMA writing each row over the oldest), addressed modulo N: a
+ * band may read across the ring's end. The ring holds the source rows
+ * [first, first + N - 1] (those below the source's height); rows a band
+ * needs (fxd_plan_band_rows()) must be among them. The same bytes as
+ * fxd_plan_run() on the whole frame, for every map kind and format.
+ * Blocks that lie across the ring's end (rows N - 1 and 0) are read
+ * through the scalar reference, pixel by pixel; all others by the plan's
+ * kernel.
+ * @param ring   width = the map's source width, height = N (any N >= 1;
+ *               even for 4:2:0, whose chroma ring is N/2 rows holding
+ *               chroma row c at c mod N/2); data[p] is the ring's row 0 of
+ *               plane p; the strides are the planned ones
+ * @param first  the oldest source row the ring holds
+ * @return fxd_plan_run()'s statuses; FXD_E_SIZE (not the source's width,
+ *         or `first` past the source); FXD_E_ARG (an odd `first` or N with
+ *         4:2:0); FXD_E_WINDOW (the band reads a row outside [first,
+ *         first + N - 1]). Nothing is written unless FXD_OK is returned.
+ */
+int fxd_plan_run_ring(const fxd_plan *plan, const fxd_const_image *ring, uint32_t first,
+                      const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1);
 
 /** Name of the plan's kernel: "scalar", "sse2", "avx2" or "neon". */
 const char *fxd_plan_kernel_name(const fxd_plan *plan);

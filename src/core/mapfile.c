@@ -59,27 +59,15 @@ static int check_entries(const fxd_map_plane *mp)
     const unsigned F = mp->frac_bits;
     const uint32_t xmax = mp->src_width - 2u, ymax = mp->src_height - 2u;
     const uint64_t n = (uint64_t)mp->width * mp->height;
+    const int u24 = mp->entry_format == FXD_EFMT_COORD_U24;
+    /* FXD_EFMT_WEIGHTS_U16: x0, y0 are integer positions, made Q.F */
+    const unsigned sh = mp->entry_format == FXD_EFMT_WEIGHTS_U16 ? F : 0u;
+    const uint32_t all = (u24 ? 0xFFFFFFu : 0xFFFFu) << sh;
     uint64_t i;
 
     for (i = 0; i < n; i++, e += mp->entry_size) {
-        uint32_t x, y, all;
-        switch (mp->entry_format) {
-        case FXD_EFMT_COORD_U16:
-            x = fxdi_le16(e);
-            y = fxdi_le16(e + 2);
-            all = 0xFFFFu;
-            break;
-        case FXD_EFMT_COORD_U24:
-            x = fxdi_le24(e);
-            y = fxdi_le24(e + 3);
-            all = 0xFFFFFFu;
-            break;
-        default: /* FXD_EFMT_WEIGHTS_U16: x0, y0 are integer positions */
-            x = fxdi_le16(e) << F;
-            y = fxdi_le16(e + 2) << F;
-            all = 0xFFFFu << F;
-            break;
-        }
+        const uint32_t x = (u24 ? fxdi_le24(e) : fxdi_le16(e)) << sh;
+        const uint32_t y = (u24 ? fxdi_le24(e + 3) : fxdi_le16(e + 2)) << sh;
         if (x == all || y == all) {
             if (x != y)
                 return FXD_E_MAP_ENTRY; /* step 23 */

@@ -38,14 +38,20 @@ typedef struct mesh_row {
     const uint8_t *top, *bot; /* vertex rows j = y >> s and j + 1 */
     uint32_t b, nb;           /* vertical weights b = y & (S-1) and S - b, Q0.s */
     uint32_t off;             /* O = 2^(15+F): U = V + O is never negative */
-    uint32_t xmax, ymax;      /* largest position, (n - 1) * 2^F - 1, Q.F */
+    uint32_t ox, oy;          /* the source window's origin, Q.F (positions moved by it) */
+    uint32_t xmax, ymax;      /* largest position, (n - 1) * 2^F - 1, Q.F, less ox, oy */
     uint32_t rnd1, rnd2;      /* 2^(r-1) (0 when r = 0) and 2^(h-1) */
     unsigned s, h, r;         /* step, horizontal extra bits, stage-1 shift */
     unsigned efmt, esz, half; /* vertex format, bytes per vertex, per component */
     uint32_t gw;              /* vertex columns */
 } mesh_row;
 
-static void mesh_init(const fxd_map_plane *mp, mesh_row *m)
+/* (ox, oy): positions in a window of the source whose origin is pixel
+ * (ox >> F, oy >> F) (a tile's rectangle, slice mode's rows): y =
+ * clamp(q) - oy computed as clamp'(q - oy), the largest position less oy
+ * (x likewise); equal wherever clamp(q) >= oy, which holds for every
+ * pixel a window that holds its block serves ((0, 0) is the frame). */
+static void mesh_init(const fxd_map_plane *mp, mesh_row *m, uint32_t ox, uint32_t oy)
 {
     const unsigned F = mp->frac_bits, s = mp->mesh_step;
     m->s = s;
@@ -55,7 +61,11 @@ static void mesh_init(const fxd_map_plane *mp, mesh_row *m)
     m->rnd2 = 1u << (m->h - 1u);
     m->off = 1u << (FXD_MESH_RANGE_BITS + F);
     m->xmax = ((mp->src_width - 1u) << F) - 1u;
+    m->ox = ox;
+    m->oy = oy;
+    m->xmax = m->xmax > ox ? m->xmax - ox : 0u;
     m->ymax = ((mp->src_height - 1u) << F) - 1u;
+    m->ymax = m->ymax > oy ? m->ymax - oy : 0u;
     m->efmt = mp->entry_format;
     m->esz = mp->entry_size;
     m->half = mp->entry_size / 2u;
@@ -143,7 +153,7 @@ static inline void put_u24_pair(uint8_t *e, uint32_t qx, uint32_t qy)
  * largest position when q < O), clamp (CLAMP 1), store. */
 #define FXD_MESH_RUN(put, esz, CLAMP)                                          \
     for (k = 0; k < run; k++, e += (esz)) {                                    \
-        uint32_t qx = ((px + rnd2) >> h) - off, qy = ((py + rnd2) >> h) - off; \
+        uint32_t qx = ((px + rnd2) >> h) - offx, qy = ((py + rnd2) >> h) - offy; \
         if ((CLAMP) && qx > xmax)                                              \
             qx = (qx & 0x80000000u) != 0u ? 0u : xmax;                         \
         if ((CLAMP) && qy > ymax)                                              \
@@ -153,8 +163,8 @@ static inline void put_u24_pair(uint8_t *e, uint32_t qx, uint32_t qy)
         py += dy;                                                              \
     }
 
-/* Position P, UQ16.(F+h), rounded and unoffset, within [0, max]? */
-#define FXD_MESH_IN(P, max) (((((P) + rnd2) >> h) - off) <= (max))
+/* Position P, UQ16.(F+h), rounded and unoffset by o, within [0, max]? */
+#define FXD_MESH_IN(P, o, max) (((((P) + rnd2) >> h) - (o)) <= (max))
 
 /* Stage 2: positions of pixels x .. x + n - 1 of the row as COORD entries
  * (ofmt U16 or U24) at e. P(a) = L'(i) * 2^s + a * (L'(i+1) - L'(i)),
@@ -162,7 +172,7 @@ static inline void put_u24_pair(uint8_t *e, uint32_t qx, uint32_t qy)
  * times from a = 0 lands exactly on L'(i+1) * 2^s, the next cell's start. */
 static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, unsigned ofmt)
 {
-    const uint32_t S = 1u << m->s, rnd2 = m->rnd2, off = m->off;
+    const uint32_t S = 1u << m->s, rnd2 = m->rnd2, offx = m->off + m->ox, offy = m->off + m->oy;
     const uint32_t xmax = m->xmax, ymax = m->ymax;
     const unsigned cy = m->half, h = m->h;
 #if FXD_SMALL_CODE
@@ -178,8 +188,9 @@ static void gen_chunk(const mesh_row *m, uint32_t x, uint32_t n, uint8_t *e, uns
         /* P is linear along the stretch and q monotonic in P: when both
          * ends need no clamp, no pixel between them does. */
         const uint32_t ex = px + (run - 1u) * dx, ey = py + (run - 1u) * dy;
-        const int inside = !FXD_SMALL_CODE && FXD_MESH_IN(px, xmax) && FXD_MESH_IN(ex, xmax) &&
-                           FXD_MESH_IN(py, ymax) && FXD_MESH_IN(ey, ymax);
+        const int inside = !FXD_SMALL_CODE && FXD_MESH_IN(px, offx, xmax) &&
+                           FXD_MESH_IN(ex, offx, xmax) && FXD_MESH_IN(py, offy, ymax) &&
+                           FXD_MESH_IN(ey, offy, ymax);
 #if FXD_SMALL_CODE
         (void)inside;
         FXD_MESH_RUN(put_pair, esz, 1)
@@ -259,6 +270,13 @@ static void mesh_cols_simd(const mesh_row *m, fxdi_mesh_cols_fn fn, uint32_t i0,
     st.avail = m->gw - i0;
     fn(m->top + (size_t)i0 * m->esz, m->bot + (size_t)i0 * m->esz, nc, &st, lx, ly, col,
        col + FXDI_MESH_NCOL, col + 2u * FXDI_MESH_NCOL, col + 3u * FXDI_MESH_NCOL);
+    if ((m->ox | m->oy) != 0u) { /* the biases less ox << h, oy << h (mesh_init) */
+        uint32_t k, *bx = col, *by = col + 2u * FXDI_MESH_NCOL;
+        for (k = 0; k < nc; k++) {
+            bx[k] -= m->ox << m->h;
+            by[k] -= m->oy << m->h;
+        }
+    }
 }
 
 /* The column stage of cells i0 .. i0 + nc - 1, as the kernels take it:
@@ -272,8 +290,8 @@ static void mesh_cols(const mesh_row *m, uint32_t i0, uint32_t nc, uint32_t *col
     uint32_t k, lx = column(m, i0, 0), ly = column(m, i0, m->half);
     for (k = 0; k < nc; k++) {
         const uint32_t nx = column(m, i0 + k + 1u, 0), ny = column(m, i0 + k + 1u, m->half);
-        bx[k] = (lx << m->s) + bias;
-        by[k] = (ly << m->s) + bias;
+        bx[k] = (lx << m->s) + bias - (m->ox << m->h);
+        by[k] = (ly << m->s) + bias - (m->oy << m->h);
         dx[k] = nx - lx;
         dy[k] = ny - ly;
         lx = nx;
@@ -326,7 +344,7 @@ static void run_fused(const fxdi_kernels *k, const mesh_row *m, fxdi_mesh_fn fn,
 
 void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                   uint32_t y0, uint32_t y1)
+                   uint32_t y0, uint32_t y1, uint32_t wy, uint32_t wh)
 {
     const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     uint8_t buf[FXD_MESH_CHUNK * 6u];
@@ -340,19 +358,19 @@ void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
     fxdi_mesh_fn fn = NULL;
     uint32_t step = 1;
     if (ms != NULL && lane == 0u && nch >= 1u && nch <= 4u && ms->fn[nch - 1u] != NULL &&
-        mp->src_width >= 2u && mp->src_height >= 2u && ss >= (size_t)mp->src_width * nch &&
+        mp->src_width >= 2u && wh >= 2u && ss >= (size_t)mp->src_width * nch &&
         ss <= FXDI_SIMD_MAX_STRIDE) {
         fn = ms->fn[nch - 1u];
         step = ms->step[nch - 1u];
     }
 #endif
 
-    mesh_init(mp, &m);
+    mesh_init(mp, &m, 0, wy << mp->frac_bits);
     memset(&chunk, 0, sizeof chunk);
     chunk.type = FXD_SECT_COORD;
     chunk.height = 1;
     chunk.src_width = mp->src_width;
-    chunk.src_height = mp->src_height;
+    chunk.src_height = wh;
     chunk.frac_bits = mp->frac_bits;
     chunk.entry_format = (uint8_t)ofmt;
     chunk.entry_size = (uint8_t)(ofmt == FXD_EFMT_COORD_U16 ? 4u : 6u);
@@ -379,6 +397,57 @@ void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
     }
 }
 
+void fxdi_mesh_chunk(const fxd_map_plane *mp, uint32_t y, uint32_t x, uint32_t n, uint8_t *e,
+                     unsigned ofmt, uint32_t ox, uint32_t oy)
+{
+    mesh_row m;
+    mesh_init(mp, &m, ox, oy);
+    mesh_set_row(mp, &m, y);
+    gen_chunk(&m, x, n, e, ofmt);
+}
+
+void fxdi_span_first(const fxd_map_plane *mp, uint32_t y, fxdi_span_it *it)
+{
+    uint32_t e = fxdi_le32(mp->spans + (size_t)y * 4u);
+    it->next = 0;
+    if ((e & FXD_SPAN_MULTI) != 0u) {
+        it->next = mp->span_list + (size_t)(e & ~FXD_SPAN_MULTI) * 4u;
+        e = fxdi_le32(it->next);
+        it->next += 4;
+    }
+    it->e = e;
+    it->more = 1;
+}
+
+int fxdi_span_get(fxdi_span_it *it, uint32_t *x0, uint32_t *x1)
+{
+    if (!it->more)
+        return 0;
+    *x0 = it->e & 0xFFFFu;
+    *x1 = (it->e >> 16) & 0x7FFFu;
+    if (it->next != 0 && (it->e & FXD_SPAN_LAST) == 0u) {
+        it->e = fxdi_le32(it->next);
+        it->next += 4;
+    } else {
+        it->more = 0;
+    }
+    return 1;
+}
+
+void fxdi_fill_layout(uint8_t *d, uint32_t n, unsigned nch, unsigned lane, const uint8_t *fill)
+{
+    /* a 4:2:2 lane: its samples at +0 (and +2 for V) of each 2- or 4-byte pixel */
+    const unsigned uv = (lane - 1u) >> 1, px = lane == 0u ? nch : uv ? 4u : 2u;
+    const unsigned ns = lane == 0u ? nch : uv ? 2u : 1u, step = lane == 0u ? 1u : 2u;
+    uint32_t i;
+    unsigned c;
+    if (lane != 0u)
+        d += (lane - 1u) & 1u;
+    for (i = 0; i < n; i++, d += px)
+        for (c = 0; c < ns; c++)
+            d[c * step] = fill[c];
+}
+
 int fxd_mesh_positions(const fxd_map_plane *mp, uint32_t y, uint32_t x0, uint32_t n,
                        uint32_t *qx, uint32_t *qy)
 {
@@ -388,7 +457,7 @@ int fxd_mesh_positions(const fxd_map_plane *mp, uint32_t y, uint32_t x0, uint32_
     if (mp == NULL || mp->type != FXD_SECT_MESH || mp->entries == NULL || qx == NULL ||
         qy == NULL || y >= mp->height || x0 > mp->width || n > mp->width - x0)
         return FXD_E_ARG;
-    mesh_init(mp, &m);
+    mesh_init(mp, &m, 0, 0);
     mesh_set_row(mp, &m, y);
     while (n > 0u) {
         uint32_t c = n < FXD_MESH_CHUNK ? n : FXD_MESH_CHUNK;

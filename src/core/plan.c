@@ -18,7 +18,7 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
 {
     uint32_t y;
     if (mp->type == FXD_SECT_MESH) { /* mesh.c: positions from the vertex grid */
-        fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, y0, y1);
+        fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, y0, y1, 0, mp->src_height);
         return;
     }
     for (y = y0; y < y1; y++)
@@ -26,46 +26,90 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
                  nch, lane, fill);
 }
 
+/* Where plane p of a frame of format fmt runs (fxdi_plan_rows): the
+ * image plane, the layout, the map plane and its output rows [a, b) for
+ * the band [y0, y1). Packed 4:2:2 is two lanes of image plane 0
+ * (remap_internal.h, L = 2 uv + off): YUYV Y at +0, U V at +1 +3; UYVY U V
+ * at +0 +2, Y at +1. Every other format: image plane p through map plane
+ * min(p, 1), 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)) (bands that
+ * partition the luma rows partition the chroma rows). */
+typedef struct plane_run {
+    const fxd_map_plane *mp;
+    unsigned i, sub, nch, lane;
+    uint32_t a, b;
+} plane_run;
+
+/* The number of plane runs of format fmt. */
+static unsigned plane_runs(fxd_pixfmt fmt)
+{
+    return fxd_pixfmt_is_422(fmt) ? 2u : fxd_pixfmt_planes(fmt);
+}
+
+static void plane_at(const fxd_map *map, fxd_pixfmt fmt, unsigned p, uint32_t y0, uint32_t y1,
+                     plane_run *r)
+{
+    const unsigned packed = fxd_pixfmt_is_422(fmt) ? 1u : 0u;
+    const unsigned yo = fmt == FXD_PIX_UYVY ? 1u : 0u;
+    r->i = packed ? 0u : p;
+    r->sub = p != 0u && !packed;
+    r->lane = packed ? 1u + 2u * p + (p != 0u ? 1u - yo : yo) : 0u;
+    r->nch = packed ? 1u : fxd_pixfmt_plane_bpp(fmt, p);
+    r->mp = p != 0u ? &map->chroma : &map->full;
+    r->a = r->sub ? y0 / 2u + (y0 & 1u) : y0;
+    r->b = r->sub ? y1 / 2u + (y1 & 1u) : y1;
+}
+
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
-                    const uint32_t *win)
+                    const fxdi_window *w)
 {
-    /* Packed 4:2:2 is two lanes of image plane 0 (remap_internal.h, L = 2 uv +
-     * off): YUYV Y at +0, U V at +1 +3; UYVY U V at +0 +2, Y at +1. Every
-     * other format: image plane p through map plane min(p, 1), 4:2:0
-     * chroma rows [ceil(y0/2), ceil(y1/2)) (bands that partition the luma
-     * rows partition the chroma rows). Fill values: fill[p] on. A window
-     * (slice mode) of source rows [win[0], win[1]] (4:2:0 chroma rows
-     * [win[0]/2, win[1]/2]) takes the tile path, positions moved by its
-     * first row. */
-    const unsigned packed = fxd_pixfmt_is_422(src->fmt) ? 1u : 0u;
-    const unsigned yo = src->fmt == FXD_PIX_UYVY ? 1u : 0u;
-    const unsigned n = packed ? 2u : fxd_pixfmt_planes(src->fmt);
+    const unsigned n = plane_runs(src->fmt);
     unsigned p;
     for (p = 0; p < n; p++) {
-        const unsigned i = packed ? 0u : p, sub = p != 0u && !packed;
-        const unsigned lane = packed ? 1u + 2u * p + (p != 0u ? 1u - yo : yo) : 0u;
-        const unsigned nch = packed ? 1u : fxd_pixfmt_plane_bpp(src->fmt, p);
-        const fxd_map_plane *mp = p != 0u ? &map->chroma : &map->full;
-        const uint32_t a = sub ? y0 / 2u + (y0 & 1u) : y0, b = sub ? y1 / 2u + (y1 & 1u) : y1;
-        fxd_rect o, r;
-        if (a >= b)
+        plane_run r;
+        fxd_rect o, h;
+        fxdi_ring g;
+        const uint8_t *base;
+        plane_at(map, src->fmt, p, y0, y1, &r);
+        if (r.a >= r.b)
             continue;
-        if (win == NULL) {
-            fxdi_run_plane(k, mp, nch, lane, src->data[i], src->stride[i], dst->data[i],
-                           dst->stride[i], fill + p, a, b);
+        if (w == NULL) {
+            fxdi_run_plane(k, r.mp, r.nch, r.lane, src->data[r.i], src->stride[r.i],
+                           dst->data[r.i], dst->stride[r.i], fill + p, r.a, r.b);
             continue;
         }
-        o.x = r.x = 0;
-        o.w = mp->width;
-        r.w = mp->src_width;
-        o.y = a;
-        o.h = b - a;
-        r.y = sub ? win[0] / 2u : win[0];
-        r.h = (sub ? win[1] / 2u : win[1]) - r.y + 1u;
-        fxdi_tile_plane(k, mp, nch, lane, src->data[i], src->stride[i],
-                        dst->data[i] + (size_t)a * dst->stride[i], dst->stride[i], fill + p, &o,
-                        &r);
+        o.x = h.x = 0;
+        o.w = r.mp->width;
+        h.w = r.mp->src_width;
+        o.y = r.a;
+        o.h = r.b - r.a;
+        h.y = r.sub ? w->first / 2u : w->first;
+        h.h = (r.sub ? w->last / 2u : w->last) - h.y + 1u;
+        g.n = r.sub ? w->n / 2u : w->n;
+        g.s = r.sub ? w->s / 2u : w->s;
+        base = src->data[r.i];
+        if (!FXD_SMALL_CODE && g.s != 0u && w->need[0] <= w->need[1]) {
+            /* the rows the band reads, relative to the window's first */
+            const uint32_t r0 = (r.sub ? w->need[0] / 2u : w->need[0]) - h.y;
+            const uint32_t r1 = (r.sub ? w->need[1] / 2u : w->need[1]) - h.y, A = g.n - g.s;
+            if (r1 < A) { /* all before the ring's end: a line buffer from ring row s */
+                base += (size_t)g.s * src->stride[r.i];
+                h.h = h.h < A ? h.h : A;
+                g.s = 0;
+            } else if (r0 >= A) { /* all after it: a line buffer from ring row 0 */
+                h.y += A;
+                h.h -= A;
+                g.s = 0;
+            }
+        }
+        if (!FXD_SMALL_CODE && r.mp->type == FXD_SECT_MESH && g.s == 0u)
+            /* positions moved in the mesh path, where the fused kernels run */
+            fxdi_mesh_run(k, r.mp, r.nch, r.lane, base, src->stride[r.i], dst->data[r.i],
+                          dst->stride[r.i], fill + p, r.a, r.b, h.y, h.h);
+        else
+            fxdi_tile_plane(k, r.mp, r.nch, r.lane, base, src->stride[r.i],
+                            dst->data[r.i] + (size_t)r.a * dst->stride[r.i], dst->stride[r.i],
+                            fill + p, &o, &h, &g);
     }
 }
 
@@ -133,7 +177,7 @@ static int check_strides(const fxd_map *map, fxd_pixfmt fmt, const size_t *ss, c
 }
 
 int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
-                     uint32_t y0, uint32_t y1)
+                     uint32_t y0, uint32_t y1, int window)
 {
     unsigned p, np;
     int st;
@@ -144,7 +188,7 @@ int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_i
     st = check_format(map, src->fmt);
     if (st != FXD_OK)
         return st;
-    if (src->width != map->src_width || src->height != map->src_height ||
+    if (src->width != map->src_width || (!window && src->height != map->src_height) ||
         dst->width != map->out_width || dst->height != map->out_height)
         return FXD_E_SIZE;
     if (y0 >= y1 || y1 > map->out_height)
@@ -172,8 +216,7 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
         st = check_strides(map, fmt, src_stride, dst_stride);
     if (st != FXD_OK)
         return st;
-    if (kernel != FXD_KERNEL_AUTO && kernel != FXD_KERNEL_SCALAR && kernel != FXD_KERNEL_SSE2 &&
-        kernel != FXD_KERNEL_AVX2 && kernel != FXD_KERNEL_NEON)
+    if ((unsigned)kernel > (unsigned)FXD_KERNEL_NEON) /* AUTO 0 ... NEON 4 */
         return FXD_E_ARG;
     k = fxdi_kernels_get(kernel);
     if (k == NULL)
@@ -219,64 +262,79 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
     return FXD_OK;
 }
 
-/* fxd_plan_run and fxd_plan_run_window: src is the whole source, or a
- * window of its rows [first, first + src->height - 1] (window != 0). */
-static int plan_run(const fxd_plan *plan, const fxd_const_image *src, int window,
-                    uint32_t first, const fxd_image *dst, const fxd_fill *fill, uint32_t y0,
-                    uint32_t y1)
+/* The checks of fxd_plan_run (w NULL) and of slice mode: src is the
+ * whole source, or a buffer of `rows` rows holding source rows from
+ * `first` on (w filled: a line buffer when ring is 0, a ring of `rows`
+ * rows holding row y at y mod rows otherwise). */
+static int plan_check(const fxd_plan *plan, const fxd_const_image *src, uint32_t first, int ring,
+                      fxdi_window *w, const fxd_image *dst, uint32_t y0, uint32_t y1)
 {
     const fxd_map *map;
-    fxd_const_image whole;
-    fxd_fill f;
-    uint32_t win[2], need[2];
     unsigned p;
     int st;
     if (plan == NULL || plan->map == NULL || src == NULL)
         return FXD_E_ARG;
     map = plan->map;
-    whole = *src;
-    if (window) {
-        if (src->fmt != plan->fmt)
-            return FXD_E_FORMAT;
-        if (src->width != map->src_width || src->height == 0u || first >= map->src_height ||
-            src->height > map->src_height - first)
-            return FXD_E_SIZE;
-        whole.height = map->src_height; /* the frame checks, the window standing for it */
-    }
-    st = fxdi_check_frame(map, &whole, dst, y0, y1);
-    if (st != FXD_OK)
-        return st;
     if (src->fmt != plan->fmt)
         return FXD_E_FORMAT;
+    if (w != NULL && (src->width != map->src_width || src->height == 0u ||
+                      first >= map->src_height || (!ring && src->height > map->src_height - first)))
+        return FXD_E_SIZE;
+    st = fxdi_check_frame(map, src, dst, y0, y1, w != NULL);
+    if (st != FXD_OK)
+        return st;
     for (p = 0; p < FXD_MAX_PLANES; p++)
         if (plan->src_stride[p] != 0u &&
             (src->stride[p] != plan->src_stride[p] || dst->stride[p] != plan->dst_stride[p]))
             return FXD_E_STRIDE;
-    if (window) {
-        if (fxd_pixfmt_is_420(plan->fmt) && (first & 1u) != 0u)
-            return FXD_E_ARG; /* a 4:2:0 window starts on a chroma row */
-        win[0] = first;
-        win[1] = first + src->height - 1u;
-        (void)fxd_plan_band_rows(plan, y0, y1, &need[0], &need[1]);
-        if (need[0] <= need[1] && (need[0] < win[0] || need[1] > win[1]))
-            return FXD_E_WINDOW;
-    }
+    if (w == NULL)
+        return FXD_OK;
+    /* a 4:2:0 buffer starts on a chroma row, and a 4:2:0 ring holds whole ones */
+    if (fxd_pixfmt_is_420(plan->fmt) && ((first | (ring ? src->height : 0u)) & 1u) != 0u)
+        return FXD_E_ARG;
+    w->first = first;
+    w->last = src->height - 1u < map->src_height - 1u - first ? first + src->height - 1u
+                                                               : map->src_height - 1u;
+    w->n = src->height;
+    w->s = ring ? first % src->height : 0u;
+    (void)fxd_plan_band_rows(plan, y0, y1, &w->need[0], &w->need[1]);
+    if (w->need[0] <= w->need[1] && (w->need[0] < w->first || w->need[1] > w->last))
+        return FXD_E_WINDOW;
+    return FXD_OK;
+}
+
+/* Every plan run: the whole source (ring < 0), a line buffer (0) or a
+ * ring (1). */
+static int plan_go(const fxd_plan *plan, const fxd_const_image *src, uint32_t first, int ring,
+                   const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+    fxdi_window w;
+    fxd_fill f;
+    const int st = plan_check(plan, src, first, ring > 0, ring < 0 ? NULL : &w, dst, y0, y1);
+    if (st != FXD_OK)
+        return st;
     f = fill != NULL ? *fill : fxd_fill_default(plan->fmt);
-    fxdi_plan_rows((const fxdi_kernels *)plan->kernels, map, src, dst, f.v, y0, y1,
-                   window ? win : NULL);
+    fxdi_plan_rows((const fxdi_kernels *)plan->kernels, plan->map, src, dst, f.v, y0, y1,
+                   ring < 0 ? NULL : &w);
     return FXD_OK;
 }
 
 int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_image *dst,
                  const fxd_fill *fill, uint32_t y0, uint32_t y1)
 {
-    return plan_run(plan, src, 0, 0, dst, fill, y0, y1);
+    return plan_go(plan, src, 0, -1, dst, fill, y0, y1);
 }
 
 int fxd_plan_run_window(const fxd_plan *plan, const fxd_const_image *win, uint32_t first,
                         const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
 {
-    return plan_run(plan, win, 1, first, dst, fill, y0, y1);
+    return plan_go(plan, win, first, 0, dst, fill, y0, y1);
+}
+
+int fxd_plan_run_ring(const fxd_plan *plan, const fxd_const_image *ring, uint32_t first,
+                      const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+    return plan_go(plan, ring, first, 1, dst, fill, y0, y1);
 }
 
 int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t *first,

@@ -29,7 +29,7 @@ int fxd_remap(const fxd_map *map, const fxd_const_image *src, const fxd_image *d
               const fxd_fill *fill, uint32_t y0, uint32_t y1)
 {
     fxd_fill f;
-    int st = fxdi_check_frame(map, src, dst, y0, y1);
+    int st = fxdi_check_frame(map, src, dst, y0, y1, 0);
     if (st != FXD_OK)
         return st;
     f = fill != NULL ? *fill : fxd_fill_default(src->fmt);

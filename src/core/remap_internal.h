@@ -71,15 +71,29 @@ void fxdi_row(const fxdi_kernels *k, const fxd_map_plane *mp, const uint8_t *e,
               const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, unsigned lane,
               const uint8_t *fill);
 
+/* Slice mode's source (plan.h): source rows [first, last] (full-plane
+ * rows; 4:2:0 chroma rows [first/2, last/2]) held by a buffer of n rows
+ * (n/2 for 4:2:0 chroma) whose row s (s/2) holds row `first`, the rows
+ * after it following, wrapping from buffer row n - 1 to row 0: a line
+ * buffer is s = 0, n = last - first + 1; a ring of N rows holding row y at
+ * y mod N is s = first mod N, n = N. src->data[] are the buffer's row 0.
+ * need: the rows the band reads (fxd_plan_band_rows), inside [first,
+ * last]; need[0] > need[1] when none. */
+typedef struct fxdi_window {
+    uint32_t first, last, n, s;
+    uint32_t need[2];
+} fxdi_window;
+
 /* Output rows [y0, y1) of a frame (plan.c): every map plane over its image
  * planes, 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)), packed 4:2:2 as two
  * lanes, through the kernels k. The caller has checked map, images and
- * band as fxd_remap() documents; fill holds the format's fill values. win:
- * NULL, or src is a window of source rows [win[0], win[1]] that holds every
- * row the band reads (slice mode). */
+ * band as fxd_remap() documents; fill holds the format's fill values. w:
+ * NULL, or src is slice mode's window or ring w (positions moved by its
+ * first row: the mesh path, or the tile path where a band reads across a
+ * ring's end). */
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
-                    const uint32_t *win);
+                    const fxdi_window *w);
 
 /* Rows [y0, y1) of one map plane in layout (nch, lane) (plan.c). */
 void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
@@ -89,9 +103,10 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
 /* fxd_remap()'s checks of a frame and a band (plan.c), in this order:
  * FXD_E_ARG (NULL, a map without a full plane), FXD_E_FORMAT (formats
  * differ, or the map lacks the chroma the format needs), FXD_E_SIZE,
- * FXD_E_ARG (bad band, a NULL plane), FXD_E_STRIDE. */
+ * FXD_E_ARG (bad band, a NULL plane), FXD_E_STRIDE. window: src is slice
+ * mode's buffer, whose height its caller checks. */
 int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_image *dst,
-                     uint32_t y0, uint32_t y1);
+                     uint32_t y0, uint32_t y1, int window);
 
 /* Output rectangle o of plane mp into dst (pitch ds; dst is o's first
  * pixel) in layout (nch, lane) from the buffer src (pitch ss) that holds
@@ -99,9 +114,21 @@ int fxdi_check_frame(const fxd_map *map, const fxd_const_image *src, const fxd_i
  * the same row dispatch. Every valid pixel of o must read inside r (a
  * tile plan's guarantee, or a window the slice table covers). */
 struct fxd_rect;
+/* g: r's rows held by a ring of g->n rows from its row g->s (see
+ * fxdi_window; src then is the ring's row 0), or NULL. */
+typedef struct fxdi_ring {
+    uint32_t n, s;
+} fxdi_ring;
 void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
                      unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
-                     const uint8_t *fill, const struct fxd_rect *o, const struct fxd_rect *r);
+                     const uint8_t *fill, const struct fxd_rect *o, const struct fxd_rect *r,
+                     const fxdi_ring *g);
+
+/* Positions of pixels [x, x + n) of row y of the mesh plane mp, moved by
+ * (ox, oy) (Q.F: a window's origin, which holds every block they read),
+ * as n COORD entries of format ofmt at e (mesh.c). */
+void fxdi_mesh_chunk(const fxd_map_plane *mp, uint32_t y, uint32_t x, uint32_t n, uint8_t *e,
+                     unsigned ofmt, uint32_t ox, uint32_t oy);
 
 /* The entry format of mesh chunks reading mp's source plane (src_width x
  * src_height at F = frac_bits): COORD_U16 when every position fits below
@@ -114,10 +141,12 @@ unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp);
  * the fused mesh kernel where k has one for the layout, else positions
  * generated a chunk of FXD_MESH_CHUNK pixels at a time into COORD entries
  * on the stack, then fxdi_row(); pixels outside the row's spans get
- * `fill`, unread. */
+ * `fill`, unread. src holds source rows [wy, wy + wh) of the plane (the
+ * whole plane: 0, mp->src_height; slice mode: a window that holds every
+ * row the band reads), positions moved up by wy. */
 void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                   uint32_t y0, uint32_t y1);
+                   uint32_t y0, uint32_t y1, uint32_t wy, uint32_t wh);
 
 /* ---- SIMD row kernels -----------------------------------------------------
  * One file per architecture (remap_sse2.c, remap_avx2.c, remap_neon.c),

@@ -4,56 +4,77 @@
 #include "fxdewarp/config.h"
 #include "fxdewarp/status.h"
 
+/* The texts of statuses 0, -1, -2, ... in order, each NUL-terminated; an
+ * empty one for a value no status has. One block of bytes: no pointer
+ * table, no padding between the texts. HOST(): a status only the host
+ * layers (src/io, src/model) return, whose text a build without them
+ * leaves out (FXD_HOST_TEXTS, config.h). */
+#if FXD_HOST_TEXTS
+#define HOST(text) text
+#else
+#define HOST(text) ""
+#endif
+static const char texts[] =
+    "ok\0" /* FXD_OK */
+    "invalid argument\0" /* FXD_E_ARG */
+    "image size does not match the map\0" /* FXD_E_SIZE */
+    "pixel format not served by this map\0" /* FXD_E_FORMAT */
+    "map buffer misaligned\0" /* FXD_E_ALIGN */
+    "stride smaller than a row\0" /* FXD_E_STRIDE */
+    "size computation overflows\0" /* FXD_E_OVERFLOW */
+    "\0" /* -7: unused */
+    "\0" /* -8: unused */
+    "\0" /* -9: unused */
+    "map truncated\0" /* FXD_E_MAP_TRUNCATED */
+    "not a map file (bad magic)\0" /* FXD_E_MAP_MAGIC */
+    "map version not supported\0" /* FXD_E_MAP_VERSION */
+    "map header field invalid\0" /* FXD_E_MAP_HEADER */
+    "map header checksum mismatch\0" /* FXD_E_MAP_HEADER_CRC */
+    "map payload checksum mismatch\0" /* FXD_E_MAP_CRC */
+    "map dimensions out of range\0" /* FXD_E_MAP_DIMS */
+    "map section table out of range\0" /* FXD_E_MAP_SECTION_TABLE */
+    "map section outside the file, misaligned or overlapping\0" /* FXD_E_MAP_SECTION_BOUNDS */
+    "map has an unknown critical section\0" /* FXD_E_MAP_SECTION_UNKNOWN */
+    "map section parameters invalid\0" /* FXD_E_MAP_SECTION_PARAM */
+    "map has two sections for one plane\0" /* FXD_E_MAP_SECTION_DUP */
+    "map has no full-resolution plane\0" /* FXD_E_MAP_NO_LUMA */
+    "map chroma siting and chroma section disagree\0" /* FXD_E_MAP_CHROMA */
+    "map entry reads outside the source\0" /* FXD_E_MAP_BOUNDS */
+    "map weights do not sum to 2^n\0" /* FXD_E_MAP_WEIGHTS */
+    "map entry has a malformed invalid marker\0" /* FXD_E_MAP_ENTRY */
+    "map provenance text malformed\0" /* FXD_E_MAP_TEXT */
+    "map mesh grid step out of range\0" /* FXD_E_MAP_MESH_STEP */
+    "map mesh grid does not cover the plane\0" /* FXD_E_MAP_MESH_GRID */
+    "map mesh vertex out of range\0" /* FXD_E_MAP_MESH_VERTEX */
+    "map span empty or outside its row\0" /* FXD_E_MAP_SPAN_RANGE */
+    "map spans of a row unsorted or overlapping\0" /* FXD_E_MAP_SPAN_ORDER */
+    "map span list offsets inconsistent\0" /* FXD_E_MAP_SPAN_INDEX */
+    "map mesh and spans sections do not pair up\0" /* FXD_E_MAP_MESH_SPANS */
+    "map tile plan parameters invalid\0" /* FXD_E_MAP_TILES_PARAM */
+    "map tile source rectangle outside the source\0" /* FXD_E_MAP_TILES_RECT */
+    "map tile reads outside its source rectangle\0" /* FXD_E_MAP_TILES_COVER */
+    "map chroma plane layout (4:2:0 or 4:2:2) differs from its siting\0" /* FXD_E_MAP_CHROMA_PLANE */
+    "\0" /* -39: unused */
+    HOST("out of memory") "\0" /* FXD_E_NOMEM */
+    HOST("I/O error") "\0" /* FXD_E_IO */
+    HOST("malformed input") "\0" /* FXD_E_PARSE */
+    HOST("end of stream") "\0" /* FXD_E_EOF */
+    HOST("input truncated") "\0" /* FXD_E_TRUNCATED */
+    "feature not supported\0" /* FXD_E_UNSUPPORTED */
+    HOST("lens or view parameter out of range") "\0" /* FXD_E_MODEL */
+    HOST("chroma siting differs from the map's") "\0" /* FXD_E_SITING */
+    "source window lacks rows the band reads\0" /* FXD_E_WINDOW */;
+
 const char *fxd_status_str(int status)
 {
-    switch (status) {
-    case FXD_OK: return "ok";
-    case FXD_E_ARG: return "invalid argument";
-    case FXD_E_SIZE: return "image size does not match the map";
-    case FXD_E_FORMAT: return "pixel format not served by this map";
-    case FXD_E_ALIGN: return "map buffer misaligned";
-    case FXD_E_STRIDE: return "stride smaller than a row";
-    case FXD_E_OVERFLOW: return "size computation overflows";
-    case FXD_E_MAP_TRUNCATED: return "map truncated";
-    case FXD_E_MAP_MAGIC: return "not a map file (bad magic)";
-    case FXD_E_MAP_VERSION: return "map version not supported";
-    case FXD_E_MAP_HEADER: return "map header field invalid";
-    case FXD_E_MAP_HEADER_CRC: return "map header checksum mismatch";
-    case FXD_E_MAP_CRC: return "map payload checksum mismatch";
-    case FXD_E_MAP_DIMS: return "map dimensions out of range";
-    case FXD_E_MAP_SECTION_TABLE: return "map section table out of range";
-    case FXD_E_MAP_SECTION_BOUNDS: return "map section outside the file, misaligned or overlapping";
-    case FXD_E_MAP_SECTION_UNKNOWN: return "map has an unknown critical section";
-    case FXD_E_MAP_SECTION_PARAM: return "map section parameters invalid";
-    case FXD_E_MAP_SECTION_DUP: return "map has two sections for one plane";
-    case FXD_E_MAP_NO_LUMA: return "map has no full-resolution plane";
-    case FXD_E_MAP_CHROMA: return "map chroma siting and chroma section disagree";
-    case FXD_E_MAP_BOUNDS: return "map entry reads outside the source";
-    case FXD_E_MAP_WEIGHTS: return "map weights do not sum to 2^n";
-    case FXD_E_MAP_ENTRY: return "map entry has a malformed invalid marker";
-    case FXD_E_MAP_TEXT: return "map provenance text malformed";
-    case FXD_E_MAP_MESH_STEP: return "map mesh grid step out of range";
-    case FXD_E_MAP_MESH_GRID: return "map mesh grid does not cover the plane";
-    case FXD_E_MAP_MESH_VERTEX: return "map mesh vertex out of range";
-    case FXD_E_MAP_SPAN_RANGE: return "map span empty or outside its row";
-    case FXD_E_MAP_SPAN_ORDER: return "map spans of a row unsorted or overlapping";
-    case FXD_E_MAP_SPAN_INDEX: return "map span list offsets inconsistent";
-    case FXD_E_MAP_MESH_SPANS: return "map mesh and spans sections do not pair up";
-    case FXD_E_MAP_TILES_PARAM: return "map tile plan parameters invalid";
-    case FXD_E_MAP_TILES_RECT: return "map tile source rectangle outside the source";
-    case FXD_E_MAP_TILES_COVER: return "map tile reads outside its source rectangle";
-    case FXD_E_MAP_CHROMA_PLANE: return "map chroma plane layout (4:2:0 or 4:2:2) differs from its siting";
-    case FXD_E_NOMEM: return "out of memory";
-    case FXD_E_IO: return "I/O error";
-    case FXD_E_PARSE: return "malformed input";
-    case FXD_E_EOF: return "end of stream";
-    case FXD_E_TRUNCATED: return "input truncated";
-    case FXD_E_UNSUPPORTED: return "feature not supported";
-    case FXD_E_MODEL: return "lens or view parameter out of range";
-    case FXD_E_SITING: return "chroma siting differs from the map's";
-    case FXD_E_WINDOW: return "source window lacks rows the band reads";
-    default: return "unknown status";
-    }
+    const char *p = texts;
+    int i;
+    if (status > 0 || status < -48)
+        return "unknown status";
+    for (i = 0; i < -status; i++)
+        while (*p++ != '\0')
+            ;
+    return *p != '\0' ? p : "unknown status";
 }
 
 const char *fxd_version(void)

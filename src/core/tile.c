@@ -23,7 +23,7 @@
 #include "spans.h"
 #include "tile_internal.h"
 
-#define CHUNK FXD_MESH_CHUNK /* pixels of a tile row per kernel call */
+#define CHUNK FXD_TILE_CHUNK /* pixels of a tile row per kernel call */
 
 static inline uint32_t min_u32(uint32_t a, uint32_t b)
 {
@@ -259,87 +259,300 @@ static inline void st_n(uint8_t *p, uint32_t v, unsigned cb)
         p[2] = (uint8_t)(v >> 16);
 }
 
-/* n dense entries at e, moved by the rectangle origin (rx, ry), into out
- * (the same entry format): the whole-pixel part of COORD positions (a
- * shift by F), the x0, y0 of stored weights; markers and weights kept. */
-static void move_dense(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, uint8_t *out,
-                       uint32_t rx, uint32_t ry)
+/* Rows of the valid entries seen: [lo, hi] (lo > hi: none). */
+typedef struct row_range {
+    uint32_t lo, hi;
+} row_range;
+
+/* n entries at in (esz bytes, coordinates of cb bytes, rows at >> sh)
+ * moved by (dx, dy) into out: the coordinates of every entry written
+ * (markers kept), the rest of an entry (stored weights) left to the
+ * caller; the valid entries' whole-pixel rows added to rr. in may be
+ * out. */
+#if FXD_SMALL_CODE
+static void move_loop(const uint8_t *in, uint8_t *out, uint32_t n, unsigned esz, unsigned cb,
+                      unsigned sh, uint32_t dx, uint32_t dy, row_range *rr)
+#else
+static inline void move_loop(const uint8_t *in, uint8_t *out, uint32_t n, unsigned esz,
+                             unsigned cb, unsigned sh, uint32_t dx, uint32_t dy, row_range *rr)
+#endif
 {
-    const unsigned esz = mp->entry_size;
-    const unsigned cb = mp->entry_format == FXD_EFMT_COORD_U24 ? 3u : 2u;
-    const unsigned sh = mp->entry_format == FXD_EFMT_WEIGHTS_U16 ? 0u : mp->frac_bits;
     const uint32_t all = cb == 3u ? 0xFFFFFFu : 0xFFFFu;
-    uint32_t i;
-    for (i = 0; i < n; i++, e += esz, out += esz) {
-        uint32_t x = ld_n(e, cb), y = ld_n(e + cb, cb);
-        memcpy(out, e, esz);
-        if (x != all) {
-            st_n(out, x - (rx << sh), cb);
-            st_n(out + cb, y - (ry << sh), cb);
+    uint32_t i, lo = rr->lo, hi = rr->hi;
+#if FXD_LITTLE_ENDIAN && !FXD_SMALL_CODE
+    /* x and y as one little-endian word, x in the low cb bytes: valid
+     * entries have x >= dx and y >= dy, so nothing borrows across. */
+    (void)all;
+    if (cb == 3u) {
+        const uint64_t d = (uint64_t)dx | ((uint64_t)dy << 24);
+        for (i = 0; i < n; i++, in += esz, out += esz) {
+            uint32_t w32, row;
+            uint16_t w16;
+            uint64_t v;
+            int ok;
+            memcpy(&w32, in, 4); /* two loads, not one through memory */
+            memcpy(&w16, in + 4, 2);
+            v = (uint64_t)w32 | ((uint64_t)w16 << 32);
+            ok = (w32 & 0xFFFFFFu) != 0xFFFFFFu;
+            v -= ok ? d : 0u;
+            row = ok ? (uint32_t)(v >> 24) >> sh : lo;
+            w32 = (uint32_t)v;
+            w16 = (uint16_t)(v >> 32);
+            memcpy(out, &w32, 4);
+            memcpy(out + 4, &w16, 2);
+            lo = row < lo ? row : lo;
+            hi = ok && row > hi ? row : hi;
+        }
+    } else {
+        const uint32_t d = dx | (dy << 16);
+        for (i = 0; i < n; i++, in += esz, out += esz) {
+            uint32_t v, row;
+            int ok;
+            memcpy(&v, in, 4);
+            ok = (v & 0xFFFFu) != 0xFFFFu;
+            v -= ok ? d : 0u;
+            row = ok ? (v >> 16) >> sh : lo;
+            memcpy(out, &v, 4);
+            lo = row < lo ? row : lo;
+            hi = ok && row > hi ? row : hi;
         }
     }
+#else
+    for (i = 0; i < n; i++, in += esz, out += esz) {
+        const uint32_t x = ld_n(in, cb);
+        if (x != all) {
+            const uint32_t y = ld_n(in + cb, cb) - dy, row = y >> sh;
+            st_n(out, x - dx, cb);
+            st_n(out + cb, y, cb);
+            lo = row < lo ? row : lo;
+            hi = row > hi ? row : hi;
+        }
+    }
+#endif
+    rr->lo = lo;
+    rr->hi = hi;
+}
+
+/* n dense entries at e, moved by the rectangle origin (rx, ry), into out
+ * (the same entry format): the whole-pixel part of COORD positions (a
+ * shift by F), the x0, y0 of stored weights; markers and weights kept.
+ * The loop is specialised per entry format; stored weights are copied
+ * first. */
+static void move_dense(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, uint8_t *out,
+                       uint32_t rx, uint32_t ry, row_range *rr)
+{
+    const unsigned F = mp->frac_bits;
+    if (mp->entry_format == FXD_EFMT_WEIGHTS_U16 || !FXD_LITTLE_ENDIAN || FXD_SMALL_CODE)
+        memcpy(out, e, (size_t)n * mp->entry_size); /* the weights, the markers */
+#if FXD_SMALL_CODE
+    {
+        const unsigned sh = mp->entry_format == FXD_EFMT_WEIGHTS_U16 ? 0u : F;
+        move_loop(e, out, n, mp->entry_size, mp->entry_format == FXD_EFMT_COORD_U24 ? 3u : 2u,
+                  sh, rx << sh, ry << sh, rr);
+    }
+#else
+    switch (mp->entry_format) {
+    case FXD_EFMT_COORD_U16: move_loop(e, out, n, 4, 2, F, rx << F, ry << F, rr); break;
+    case FXD_EFMT_COORD_U24: move_loop(e, out, n, 6, 3, F, rx << F, ry << F, rr); break;
+    default: move_loop(e, out, n, 12, 2, 0, rx, ry, rr); break;
+    }
+#endif
 }
 
 /* Mesh positions of pixels [x, x + n) of row y, moved by (rx, ry), as
- * COORD entries of format pd->entry_format. */
+ * COORD entries of format pd->entry_format, their rows added to rr. */
 static void move_mesh(const fxd_map_plane *mp, const fxd_map_plane *pd, uint32_t y, uint32_t x,
-                      uint32_t n, uint8_t *out, uint32_t rx, uint32_t ry)
+                      uint32_t n, uint8_t *out, uint32_t rx, uint32_t ry, row_range *rr)
 {
-    uint32_t qx[CHUNK], qy[CHUNK], i;
-    const unsigned cb = pd->entry_format == FXD_EFMT_COORD_U16 ? 2u : 3u;
-    (void)fxd_mesh_positions(mp, y, x, n, qx, qy);
-    for (i = 0; i < n; i++, out += 2u * cb) {
-        st_n(out, qx[i] - (rx << mp->frac_bits), cb);
-        st_n(out + cb, qy[i] - (ry << mp->frac_bits), cb);
-    }
+    const unsigned F = mp->frac_bits;
+    fxdi_mesh_chunk(mp, y, x, n, out, pd->entry_format, rx << F, ry << F);
+    move_loop(out, out, n, pd->entry_size, pd->entry_size / 2u, F, 0, 0, rr); /* their rows */
 }
 
-/* Pixels [a, b) of row y of the plane (a tile row part), into d, in
- * layout (nch, lane), px bytes a pixel. */
-static void tile_run(const fxdi_kernels *k, const fxd_map_plane *mp, fxd_map_plane *pd,
-                     uint8_t *buf, uint32_t y, uint32_t a, uint32_t b, const fxd_rect *r,
-                     const uint8_t *src, size_t ss, uint8_t *d, unsigned nch, unsigned lane,
-                     unsigned px, const uint8_t *fill)
+/* ---- Ring buffers ---------------------------------------------------------
+ * Slice mode's ring (plan.h): the rectangle's rows are held by a buffer of
+ * g->n rows, its first row at buffer row g->s, the next ones after it,
+ * wrapping to buffer row 0. With A = n - s rows before the wrap, a block
+ * whose rows (relative to the rectangle) are both below A reads at buffer
+ * row s + y; both at A or more at buffer row y - A; the row pair A - 1, A
+ * straddles the wrap. A chunk's entries are taken in runs on one side,
+ * each through the kernel with the base and rows of its side; a
+ * straddling block goes through the scalar reference on a 2 x 2 pixel
+ * copy. Every pixel gets the arithmetic of the unwrapped source. */
+
+/* The row of an entry's block (relative to the ring's row s), UINT32_MAX
+ * for an invalid one. */
+static uint32_t ring_row(const fxd_map_plane *pd, const uint8_t *e)
 {
+    const unsigned cb = pd->entry_format == FXD_EFMT_COORD_U24 ? 3u : 2u;
+    if (ld_n(e, cb) == (cb == 3u ? 0xFFFFFFu : 0xFFFFu))
+        return UINT32_MAX;
+    return ld_n(e + cb, cb) >> (pd->entry_format == FXD_EFMT_WEIGHTS_U16 ? 0u : pd->frac_bits);
+}
+
+/* What a tile row part needs: the kernels, the map plane, the dense plane
+ * pd over the moved entries in buf, reading the source buffer src (pitch
+ * ss) that holds rectangle r (g: held by a ring, or NULL), and the output
+ * layout (nch, lane; px bytes a pixel) and fill. */
+typedef struct tile_ctx {
+    const fxdi_kernels *k;
+    const fxd_map_plane *mp;
+    fxd_map_plane pd;
+    uint8_t *buf;
+    const uint8_t *src;
+    size_t ss;
+    const fxd_rect *r;
+    const fxdi_ring *g;
+    unsigned nch, lane, px;
+    const uint8_t *fill;
+} tile_ctx;
+
+/* Entries [i, j) of a ring chunk in c->buf (rows relative to the ring's
+ * row s) into d, each through the scalar reference on a 2 x 2 pixel copy
+ * of its block from ring rows (s + row) mod n and (s + row + 1) mod n,
+ * moved to (0, 0): any block, across the ring's end too. */
+static void ring_pixels(tile_ctx *c, uint32_t i, uint32_t j, uint8_t *d)
+{
+    fxd_map_plane *pd = &c->pd;
+    const unsigned esz = pd->entry_size, cb = pd->entry_format == FXD_EFMT_COORD_U24 ? 3u : 2u;
+    const unsigned sh = pd->entry_format == FXD_EFMT_WEIGHTS_U16 ? 0u : pd->frac_bits;
+    const unsigned px = c->px;
+    const uint32_t sw = pd->src_width, h = pd->src_height;
+    uint8_t blk[16], e[12];
+    pd->width = 1; /* one entry at a time, reading a 2 x 2 pixel plane */
+    pd->src_width = pd->src_height = 2;
+    for (; i < j; i++) {
+        const uint32_t row = ring_row(pd, c->buf + (size_t)i * esz);
+        row_range unused = {UINT32_MAX, 0};
+        memcpy(e, c->buf + (size_t)i * esz, esz);
+        if (row != UINT32_MAX) {
+            const uint32_t x = ld_n(e, cb) >> sh, t = (c->g->s + row) % c->g->n;
+            const uint8_t *top = c->src + (size_t)x * px;
+            memcpy(blk, top + (size_t)t * c->ss, 2u * px);
+            memcpy(blk + 2u * px, top + (size_t)(t + 1u < c->g->n ? t + 1u : 0u) * c->ss, 2u * px);
+            move_loop(e, e, 1, esz, cb, sh, x << sh, row << sh, &unused);
+        }
+        fxdi_row(c->k, pd, e, blk, 2u * px, d + (size_t)i * px, c->nch, c->lane, c->fill);
+    }
+    pd->src_width = sw;
+    pd->src_height = h;
+}
+
+#if !FXD_SMALL_CODE
+/* A chunk of n entries of a ring (rows relative to its row g->s, A = n -
+ * s before its end) in runs of entries on one side of the end (invalid
+ * ones join any run): a run before it through the kernel from ring row s,
+ * one after it through the kernel from ring row 0 (its rows moved up by
+ * A, in place), one across it through ring_pixels(). */
+static void ring_run(tile_ctx *c, uint32_t n, uint8_t *d)
+{
+    fxd_map_plane *pd = &c->pd;
+    const uint32_t A = c->g->n - c->g->s, h = pd->src_height;
+    const unsigned esz = pd->entry_size, cb = pd->entry_format == FXD_EFMT_COORD_U24 ? 3u : 2u;
+    const unsigned sh = pd->entry_format == FXD_EFMT_WEIGHTS_U16 ? 0u : pd->frac_bits;
+    uint32_t i = 0, j;
+    while (i < n) {
+        unsigned side = 3u; /* 0 before the end, 1 after it, 2 across it, 3 not yet known */
+        uint8_t *e = c->buf + (size_t)i * esz;
+        row_range unused = {UINT32_MAX, 0};
+        for (j = i; j < n; j++) {
+            const uint32_t row = ring_row(pd, c->buf + (size_t)j * esz);
+            const unsigned t = row == UINT32_MAX ? 3u : row + 1u < A ? 0u : row >= A ? 1u : 2u;
+            if (t != 3u && side != 3u && t != side)
+                break;
+            side = t != 3u ? t : side;
+        }
+        pd->width = j - i;
+        pd->row_bytes = (size_t)(j - i) * esz;
+        pd->src_height = side == 1u ? h - A : A < h ? A : h;
+        if (side == 2u)
+            ring_pixels(c, i, j, d);
+        else {
+            if (side == 1u)
+                move_loop(e, e, j - i, esz, cb, sh, 0, A << sh, &unused);
+            fxdi_row(c->k, pd, e, side == 1u ? c->src : c->src + (size_t)c->g->s * c->ss, c->ss,
+                     d + (size_t)i * c->px, c->nch, c->lane, c->fill);
+        }
+        pd->src_height = h;
+        i = j;
+    }
+}
+#endif
+
+/* Pixels [a, b) of row y of the plane (a tile row part) into d. A ring
+ * chunk whose blocks all lie before the ring's end runs as from a plain
+ * buffer; the others take ring_run() (ring_pixels() in the small build). */
+static void tile_run(tile_ctx *c, uint32_t y, uint32_t a, uint32_t b, uint8_t *d)
+{
+    const fxd_map_plane *mp = c->mp;
+    fxd_map_plane *pd = &c->pd;
+    const int ring = c->g != NULL && c->g->s != 0u;
+    const uint32_t A = ring ? c->g->n - c->g->s : 0u, h = pd->src_height;
     uint32_t n;
-    for (; a < b; a += n, d += (size_t)n * px) {
+    for (; a < b; a += n, d += (size_t)n * c->px) {
+        row_range rr = {UINT32_MAX, 0};
         n = min_u32(b - a, CHUNK);
         if (mp->type == FXD_SECT_MESH)
-            move_mesh(mp, pd, y, a, n, buf, r->x, r->y);
+            move_mesh(mp, pd, y, a, n, c->buf, c->r->x, c->r->y, &rr);
         else
             move_dense(mp, mp->entries + (size_t)y * mp->row_bytes + (size_t)a * mp->entry_size,
-                       n, buf, r->x, r->y);
+                       n, c->buf, c->r->x, c->r->y, &rr);
         pd->width = n;
         pd->row_bytes = (size_t)n * pd->entry_size;
-        fxdi_row(k, pd, buf, src, ss, d, nch, lane, fill);
+        if (ring && rr.lo <= rr.hi && rr.hi + 1u >= A) {
+#if FXD_SMALL_CODE
+            ring_pixels(c, 0, n, d);
+#else
+            ring_run(c, n, d);
+#endif
+            continue;
+        }
+        if (ring) /* all before the ring's end */
+            pd->src_height = A < h ? A : h;
+        fxdi_row(c->k, pd, c->buf, ring ? c->src + (size_t)c->g->s * c->ss : c->src, c->ss, d,
+                 c->nch, c->lane, c->fill);
+        pd->src_height = h;
     }
 }
 
 void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
                      unsigned lane, const uint8_t *src, size_t ss, uint8_t *dst, size_t ds,
-                     const uint8_t *fill, const fxd_rect *o, const fxd_rect *r)
+                     const uint8_t *fill, const fxd_rect *o, const fxd_rect *r,
+                     const fxdi_ring *g)
 {
     const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     uint8_t buf[CHUNK * 12u];
-    fxd_map_plane pd; /* a dense plane over the moved entries in buf, reading the tile */
+    tile_ctx c;
+    fxd_map_plane *pd = &c.pd; /* a dense plane over the moved entries in buf, reading the tile */
     uint32_t j;
 
-    memset(&pd, 0, sizeof pd);
-    pd.type = FXD_SECT_COORD;
-    pd.height = 1;
-    pd.src_width = r->w;
-    pd.src_height = r->h;
-    pd.frac_bits = mp->frac_bits;
-    pd.weight_bits = mp->weight_bits;
-    pd.entries = buf;
+    c.k = k;
+    c.mp = mp;
+    c.buf = buf;
+    c.src = src;
+    c.ss = ss;
+    c.r = r;
+    c.g = g;
+    c.nch = nch;
+    c.lane = lane;
+    c.px = px;
+    c.fill = fill;
+    memset(pd, 0, sizeof *pd);
+    pd->type = FXD_SECT_COORD;
+    pd->height = 1;
+    pd->src_width = r->w;
+    pd->src_height = r->h;
+    pd->frac_bits = mp->frac_bits;
+    pd->weight_bits = mp->weight_bits;
+    pd->entries = buf;
     if (mp->type == FXD_SECT_MESH) {
-        pd.entry_format = (uint8_t)fxdi_mesh_chunk_format(&pd);
-        pd.entry_size = pd.entry_format == FXD_EFMT_COORD_U16 ? 4u : 6u;
-        pd.weight_bits = 0;
+        pd->entry_format = (uint8_t)fxdi_mesh_chunk_format(pd);
+        pd->entry_size = pd->entry_format == FXD_EFMT_COORD_U16 ? 4u : 6u;
+        pd->weight_bits = 0;
     } else {
-        pd.type = mp->type;
-        pd.entry_format = mp->entry_format;
-        pd.entry_size = mp->entry_size;
+        pd->type = mp->type;
+        pd->entry_format = mp->entry_format;
+        pd->entry_size = mp->entry_size;
     }
 
     for (j = 0; j < o->h; j++) {
@@ -352,7 +565,7 @@ void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nc
             continue;
         }
         if (mp->type != FXD_SECT_MESH) {
-            tile_run(k, mp, &pd, buf, y, o->x, xb, r, src, ss, d, nch, lane, px, fill);
+            tile_run(&c, y, o->x, xb, d);
             continue;
         }
         fxdi_span_first(mp, y, &it);
@@ -362,8 +575,7 @@ void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nc
             if (s0 >= s1)
                 continue;
             fxdi_fill_layout(d + (size_t)(end - o->x) * px, s0 - end, nch, lane, fill);
-            tile_run(k, mp, &pd, buf, y, s0, s1, r, src, ss, d + (size_t)(s0 - o->x) * px, nch,
-                     lane, px, fill);
+            tile_run(&c, y, s0, s1, d + (size_t)(s0 - o->x) * px);
             end = s1;
         }
         fxdi_fill_layout(d + (size_t)(end - o->x) * px, xb - end, nch, lane, fill);
@@ -411,7 +623,7 @@ int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
         const unsigned k = p == 0u ? 0u : 1u;
         fxdi_tile_plane(ks, k ? &map->chroma : &map->full, fxd_pixfmt_plane_bpp(src->fmt, p), 0,
                         src->data[p], src->stride[p], dst->data[p], dst->stride[p], f.v + p,
-                        &o[k], &r[k]);
+                        &o[k], &r[k], NULL);
     }
     return FXD_OK;
 }

@@ -67,11 +67,9 @@ static void print_slices(const fxd_map *map)
         return;
     }
     printf("slice mode (%s): %u bands of %u output rows; a sensor delivering %u-row slices "
-           "needs a ring of %u source rows, %u with the mirror that keeps every window "
-           "contiguous (tallest window %u rows), of %u\n",
+           "needs a ring of %u source rows (of %u; tallest band window %u rows)\n",
            fxd_pixfmt_name(fmt), (unsigned)plan.nbands, (unsigned)plan.band_h, INFO_SLICE,
-           (unsigned)ring, (unsigned)(ring + (window > 0u ? window - 1u : 0u)), (unsigned)window,
-           (unsigned)map->src_height);
+           (unsigned)ring, (unsigned)map->src_height, (unsigned)window);
 }
 
 int map_info(int argc, char **argv, int first)

@@ -59,8 +59,8 @@ int bench_cv_create(bench_cv **out, uint32_t out_w, uint32_t out_h, const float 
 
 /**
  * One frame through cv::remap, INTER_LINEAR (nearest = 0) or INTER_NEAREST
- * (nearest = 1), BORDER_CONSTANT with `fill`. GRAY8 and RGB24 remap plane
- * 0 (CV_8UC1 / CV_8UC3); NV12 remaps the Y plane (CV_8UC1, full map) and
+ * (nearest = 1), BORDER_CONSTANT with `fill`. GRAY8, RGB24 and RGBA remap
+ * plane 0 (CV_8UC1 / CV_8UC3 / CV_8UC4); NV12 remaps the Y plane (CV_8UC1, full map) and
  * the UV plane (CV_8UC2, the chroma map), as an OpenCV user would. dst's
  * buffers are written in place (never reallocated).
  * @return FXD_OK, FXD_E_ARG, FXD_E_FORMAT (other formats, or NV12 without

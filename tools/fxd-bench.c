@@ -37,8 +37,11 @@
 
 #include "common/bands.h"
 #include "common/json.h"
+#include "common/lensargs.h"
+#include "common/pixconv.h"
 #include "common/stats.h"
 #include "common/tool.h"
+#include "common/viewargs.h"
 
 #ifndef FXD_HAVE_OPENCV
 #define FXD_HAVE_OPENCV 0
@@ -77,20 +80,47 @@ extern char **environ;
 #define MAX_THREAD_COUNTS 8
 #define MAX_VARIANTS (MAX_KERNELS * MAX_THREAD_COUNTS + 2)
 
+/* A case is the source frame and the output, given as fxd-map gen's lens
+ * and view flags: the bench parses them with the tools' own flag code
+ * (tools/common/lensargs.c, viewargs.c) and builds the views and the map
+ * with the model calls fxd-map gen makes, so a case's map is the one that
+ * command writes (less its text block). `standard`: run when --case is
+ * not given (the perspective cases whose figures the docs have followed
+ * from the start); --case all adds the views users run most. */
 typedef struct bench_case {
     const char *name;
-    uint32_t sw, sh;  /* fisheye frame */
-    double radius;    /* image circle, 180 degrees equidistant */
-    uint32_t ow, oh;  /* perspective view */
-    double hfov_deg;
+    int standard;
+    const char *what;   /* the --help line */
+    const char *args;   /* fxd-map gen's lens and view flags */
 } bench_case;
 
 static const bench_case cases[] = {
-    {"A", 1920, 1920, 960, 1920, 1080, 120},
-    {"B", 1280, 960, 480, 1280, 720, 120},
-    {"C", 640, 480, 240, 640, 360, 120},
+    {"A", 1, "1920x1920 equidistant 180 deg (radius 960) -> 1920x1080 perspective, hfov 120",
+     "--src 1920x1920 --proj equidistant --fov 180 --radius 960 --out 1920x1080 --hfov 120"},
+    {"B", 1, "1280x960 equidistant 180 deg (radius 480) -> 1280x720 perspective, hfov 120",
+     "--src 1280x960 --proj equidistant --fov 180 --radius 480 --out 1280x720 --hfov 120"},
+    {"C", 1, "640x480 equidistant 180 deg (radius 240) -> 640x360 perspective, hfov 120",
+     "--src 640x480 --proj equidistant --fov 180 --radius 240 --out 640x360 --hfov 120"},
+    {"P360", 0, "1920x1920 equidistant 180 deg on a ceiling -> 3016x960 360 deg panorama",
+     "--src 1920x1920 --proj equidistant --fov 180 --radius 960 --mount ceiling "
+     "--view panorama --azimuth -180,180 --elevation -90,0 --vmap angle --out 3016x960"},
+    {"P180", 0, "1920x1920 equidistant 180 deg on a wall -> 1920x1080 180 deg panorama",
+     "--src 1920x1920 --proj equidistant --fov 180 --radius 960 --view panorama "
+     "--azimuth -90,90 --elevation -45,45 --vmap tan --out 1920x1080"},
+    {"EQR", 0, "1920x1920 equidistant 180 deg on a wall -> 1920x1920 equirect, 180x180 deg",
+     "--src 1920x1920 --proj equidistant --fov 180 --radius 960 --view equirect "
+     "--lon -90,90 --lat -90,90 --out 1920x1920"},
+    {"QUAD", 0, "1920x1920 equidistant 180 deg on a ceiling -> 1920x1080 2x2 quad of "
+     "960x540 perspective views (pan 0/90/180/270, tilt -30, hfov 90)",
+     "--src 1920x1920 --proj equidistant --fov 180 --radius 960 --mount ceiling --quad "
+     "--tilt -30 --hfov 90 --out 1920x1080"},
+    {"L200", 0, "1920x1920 equisolid 200 deg (radius 960) on a wall -> 1920x1080 "
+     "perspective, hfov 120, pan 40 (its right edge 100 deg off the axis)",
+     "--src 1920x1920 --proj equisolid --fov 200 --radius 960 --out 1920x1080 --hfov 120 "
+     "--pan 40"},
 };
 #define NCASES (sizeof cases / sizeof cases[0])
+#define CASE_MAX_ARGS 40
 
 /* Map kinds: the dense ones of fxd_mapgen_build, and mesh maps
  * (fxd_mapgen_mesh_lens, default tolerance) where the library has them. */
@@ -106,21 +136,24 @@ typedef struct setting {
     fxd_pixfmt fmt;
     int kind;               /* BK_* */
     unsigned frac;
-    int case_a_only;
 } setting;
 
+/* Every format with every map kind users make: coordinates at 1/32 and
+ * 1/256 px, stored weights at 1/128, the mesh at 1/256 (and gray8 weights
+ * at 1/32, as from the start). */
+#if BENCH_HAVE_MESH
+#define BENCH_MESH_SETTING(fmt) , {fmt, BK_MESH, 8}
+#else
+#define BENCH_MESH_SETTING(fmt)
+#endif
+#define BENCH_SETTINGS(fmt)                                                              \
+    {fmt, BK_COORD, 5}, {fmt, BK_COORD, 8}, {fmt, BK_WEIGHTS, 7} BENCH_MESH_SETTING(fmt)
+
 static const setting settings[] = {
-    {FXD_PIX_GRAY8, BK_COORD, 5, 0},   {FXD_PIX_GRAY8, BK_COORD, 8, 0},
-    {FXD_PIX_GRAY8, BK_WEIGHTS, 5, 0}, {FXD_PIX_GRAY8, BK_WEIGHTS, 7, 0},
-#if BENCH_HAVE_MESH
-    {FXD_PIX_GRAY8, BK_MESH, 8, 0},
-#endif
-    {FXD_PIX_NV12, BK_COORD, 5, 0},    {FXD_PIX_NV12, BK_COORD, 8, 0},
-    {FXD_PIX_NV12, BK_WEIGHTS, 7, 0},
-#if BENCH_HAVE_MESH
-    {FXD_PIX_NV12, BK_MESH, 8, 0},
-#endif
-    {FXD_PIX_RGB24, BK_COORD, 8, 1},
+    BENCH_SETTINGS(FXD_PIX_GRAY8), {FXD_PIX_GRAY8, BK_WEIGHTS, 5},
+    BENCH_SETTINGS(FXD_PIX_NV12),
+    BENCH_SETTINGS(FXD_PIX_RGB24),
+    BENCH_SETTINGS(FXD_PIX_RGBA),
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
 
@@ -220,17 +253,16 @@ static int in_list(const char *list, const char *name)
     return 0;
 }
 
+/* --case LIST: the cases named, or all of them ("all"); no list: the
+ * standard ones. */
+static int case_selected(const char *list, const bench_case *bc)
+{
+    return list == NULL ? bc->standard : in_list(list, bc->name);
+}
+
 static void setting_name(const setting *s, char *buf, size_t n)
 {
     snprintf(buf, n, "%s-%s-F%u", fxd_pixfmt_name(s->fmt), kind_names[s->kind], s->frac);
-}
-
-/* BT.601 luma of the rendered scene, integer. */
-static void rgb_to_gray(const uint8_t *rgb, uint8_t *g, size_t n)
-{
-    size_t i;
-    for (i = 0; i < n; i++, rgb += 3)
-        g[i] = (uint8_t)((77u * rgb[0] + 150u * rgb[1] + 29u * rgb[2] + 128u) >> 8);
 }
 
 static void fill_noise(uint8_t *p, size_t n, uint32_t seed)
@@ -257,8 +289,10 @@ typedef struct row {
     double mpix, ns_px, cpu_wall;
     size_t map_bytes;
     double bytes_px;
-    int have_acc;
-    fxd_accuracy acc, acc_noise;
+    int have_acc, have_uv;  /* accuracy measured; and of NV12's UV plane */
+    fxd_accuracy acc, acc_noise;       /* plane 0, all its channels: scene, noise */
+    fxd_accuracy acc_uv, acc_uv_noise; /* NV12's UV plane */
+    struct row *acc_from;   /* while measuring: the row whose bytes these are */
     double vs_cv, vs_cv_paired; /* fxd 1 thread: time / OpenCV linear time; 0: none */
     double vs_1t;           /* speedup over the same kernel on 1 thread; 0: none */
     double ir_px;           /* instructions per output pixel; < 0: not counted */
@@ -304,13 +338,103 @@ typedef struct variant {
 typedef struct case_ctx {
     const bench_case *bc;
     fxd_lens lens;
-    fxd_view view;
-    uint8_t *rgb, *gray;    /* the source scene */
+    fxd_view views[4];
+    fxd_layout layout;      /* --quad and --dual: the views' layout */
+    const char *layout_kind; /* "quad", "dual" or NULL (one view) */
+    fxd_mount mount;
+    fxd_lens_view lv;
+    fxd_lens_layout ll;
+    fxd_coord_fn fn;        /* the exact source position of an output position */
+    void *fn_ctx;
+    uint32_t sw, sh, ow, oh; /* source and output frames */
+    uint8_t *rgb, *gray;    /* the source scene: RGB24, its BT.601 full-range luma */
+    uint8_t *yuv;           /* and as BT.601 video-range I420 (C420jpeg sites) */
     bands_pool *pools[MAX_THREAD_COUNTS];
 #if FXD_HAVE_OPENCV
     bench_cv *cv;
 #endif
 } case_ctx;
+
+/* The 4:2:0 chroma plane's exact positions (the centred sites of
+ * fxd_mapgen_build): chroma site (i, j) is luma (2i + 0.5, 2j + 0.5), its
+ * source position divided back onto the source chroma plane. */
+static int chroma_coord(void *ctx, double u, double v, double *sx, double *sy)
+{
+    const case_ctx *cc = ctx;
+    if (cc->fn(cc->fn_ctx, 2.0 * u + 0.5, 2.0 * v + 0.5, sx, sy) != 1)
+        return 0;
+    *sx = (*sx - 0.5) / 2;
+    *sy = (*sy - 0.5) / 2;
+    return 1;
+}
+
+/* The case's lens and views from its fxd-map gen flags: the tools' flag
+ * loop and groups, then what fxd-map gen does with them (tools/map/common.c:
+ * check the view flags, build the lens, build the views). 0 or an exit code. */
+static int case_build(case_ctx *cc)
+{
+    static const tool_flag flags[] = {TOOL_LENS_FLAGS, TOOL_VIEW_FLAGS, {NULL, 0, 0, 0}};
+    static char prog[] = "fxd-bench";
+    tool_lens_args la;
+    tool_view_args va;
+    tool_cmd cmd = {"fxd-bench", "fxd-bench", flags, NULL, NULL, NULL, NULL,
+                    {{tool_view_group, &va}, {tool_lens_group, &la}, {NULL, NULL}}};
+    fxd_lens_provenance prov;
+    char buf[512], *argv[CASE_MAX_ARGS + 1], *p;
+    unsigned n = 0;
+    int argc = 0, rc;
+
+    tool_lens_args_init(&la);
+    tool_view_args_init(&va);
+    snprintf(buf, sizeof buf, "%s", cc->bc->args);
+    argv[argc++] = prog;
+    for (p = strtok(buf, " "); p != NULL && argc < CASE_MAX_ARGS; p = strtok(NULL, " "))
+        argv[argc++] = p;
+    argv[argc] = NULL;
+    if (!tool_cmd_args(&cmd, argc, argv, 1, &rc) && rc == 0)
+        rc = TOOL_EXIT_INTERNAL;
+    if (rc != 0 || (rc = tool_view_check(&va)) != 0 ||
+        (rc = tool_lens_build(&la, &cc->lens, &prov)) != 0 ||
+        (rc = tool_view_build(&va, &cc->lens, cc->views, &n, &cc->layout, &cc->layout_kind)) != 0)
+        return rc;
+    cc->mount = (fxd_mount)va.mount;
+    cc->sw = cc->lens.width;
+    cc->sh = cc->lens.height;
+    cc->lv.lens = cc->ll.lens = &cc->lens;
+    cc->lv.view = &cc->views[0];
+    cc->ll.layout = &cc->layout;
+    if (cc->layout_kind != NULL) {
+        cc->fn = fxd_lens_layout_coord;
+        cc->fn_ctx = &cc->ll;
+        cc->ow = cc->layout.width;
+        cc->oh = cc->layout.height;
+    } else {
+        cc->fn = fxd_lens_view_coord;
+        cc->fn_ctx = &cc->lv;
+        cc->ow = cc->views[0].width;
+        cc->oh = cc->views[0].height;
+    }
+    return 0;
+}
+
+/* The source scene: rendered through the lens on its mount, as fxd-map
+ * render does, as RGB24, luma and I420. */
+static int case_scene(case_ctx *cc)
+{
+    size_t n = (size_t)cc->sw * cc->sh;
+    size_t nc = (size_t)((cc->sw + 1) / 2) * ((cc->sh + 1) / 2);
+    cc->rgb = malloc(n * 3);
+    cc->gray = malloc(n);
+    cc->yuv = malloc(n + 2 * nc);
+    if (cc->rgb == NULL || cc->gray == NULL || cc->yuv == NULL)
+        return FXD_E_NOMEM;
+    if (fxd_scene_render_rgb_mount(&cc->lens, cc->mount, 2, cc->rgb, (size_t)cc->sw * 3) !=
+        FXD_OK)
+        return FXD_E_MODEL;
+    pix_rgb_to_gray8(cc->rgb, (size_t)cc->sw * 3, 3, cc->gray, cc->sw, cc->sw, cc->sh);
+    pix_rgb24_to_i420(cc->rgb, cc->sw, cc->sh, FXD_SITING_CENTER, cc->yuv);
+    return FXD_OK;
+}
 
 static int run_frame(const fxd_map *map, const fxd_const_image *cs, variant *v, void *cvctx,
                      const fxd_fill *fill, double *dt)
@@ -340,45 +464,36 @@ static int run_frame(const fxd_map *map, const fxd_const_image *cs, variant *v, 
     return st;
 }
 
-/* Exact source positions for OpenCV's float maps, from the model: luma
- * (out_w x out_h) and centred 4:2:0 chroma sites, as fxd_mapgen_build does
- * (site (i, j) at luma (2i + 0.5, 2j + 0.5), source divided back). */
+/* Exact source positions for OpenCV's float maps, from the model: the
+ * output plane and the 4:2:0 chroma plane (chroma_coord). */
 #if FXD_HAVE_OPENCV
+static void exact_positions(fxd_coord_fn fn, void *ctx, uint32_t w, uint32_t h, float *mx,
+                            float *my)
+{
+    uint32_t i, j;
+    for (j = 0; j < h; j++) {
+        for (i = 0; i < w; i++) {
+            double sx, sy;
+            size_t k = (size_t)j * w + i;
+            if (fn(ctx, i, j, &sx, &sy) != 1)
+                sx = sy = -1000.0;
+            mx[k] = (float)sx;
+            my[k] = (float)sy;
+        }
+    }
+}
+
 static int make_cv(case_ctx *cc)
 {
-    const bench_case *bc = cc->bc;
-    uint32_t cw = (bc->ow + 1) / 2, ch = (bc->oh + 1) / 2, i, j;
-    size_t n = (size_t)bc->ow * bc->oh, nc = (size_t)cw * ch;
+    uint32_t cw = (cc->ow + 1) / 2, ch = (cc->oh + 1) / 2;
+    size_t n = (size_t)cc->ow * cc->oh, nc = (size_t)cw * ch;
     float *mx = malloc(n * sizeof *mx), *my = malloc(n * sizeof *my);
     float *cx = malloc(nc * sizeof *cx), *cy = malloc(nc * sizeof *cy);
     int st = FXD_E_NOMEM;
     if (mx && my && cx && cy) {
-        for (j = 0; j < bc->oh; j++) {
-            for (i = 0; i < bc->ow; i++) {
-                double sx, sy;
-                size_t k = (size_t)j * bc->ow + i;
-                if (fxd_map_point(&cc->lens, &cc->view, i, j, &sx, &sy) != 1)
-                    sx = sy = -1000.0;
-                mx[k] = (float)sx;
-                my[k] = (float)sy;
-            }
-        }
-        for (j = 0; j < ch; j++) {
-            for (i = 0; i < cw; i++) {
-                double sx, sy;
-                size_t k = (size_t)j * cw + i;
-                if (fxd_map_point(&cc->lens, &cc->view, 2.0 * i + 0.5, 2.0 * j + 0.5, &sx,
-                                  &sy) == 1) {
-                    sx = (sx - 0.5) / 2;
-                    sy = (sy - 0.5) / 2;
-                } else {
-                    sx = sy = -1000.0;
-                }
-                cx[k] = (float)sx;
-                cy[k] = (float)sy;
-            }
-        }
-        st = bench_cv_create(&cc->cv, bc->ow, bc->oh, mx, my, cw, ch, cx, cy);
+        exact_positions(cc->fn, cc->fn_ctx, cc->ow, cc->oh, mx, my);
+        exact_positions(chroma_coord, cc, cw, ch, cx, cy);
+        st = bench_cv_create(&cc->cv, cc->ow, cc->oh, mx, my, cw, ch, cx, cy);
     }
     free(mx);
     free(my);
@@ -399,14 +514,93 @@ static void variant_free(variant *v)
 static int do_callgrind(const options *o, const case_ctx *cc, const char *sname,
                         const char *impl, double *ir_px);
 
+/* build_map: a mesh that fxd-map gen refuses (no grid step within the
+ * default tolerance: one vertex grid across a layout's seams). */
+#define BENCH_MAP_REFUSED 1
+
+/* The setting's map of the case, as fxd-map gen builds it: the dense kinds
+ * or the mesh, of the one view or of the layout. FXD_OK, BENCH_MAP_REFUSED
+ * (*buf NULL) or the library's status. */
+static int build_map(const case_ctx *cc, const setting *s, uint8_t **buf, size_t *len)
+{
+    fxd_mapgen_opts mo = fxd_mapgen_opts_default();
+    mo.kind = s->kind == BK_WEIGHTS ? FXD_KIND_WEIGHTS : FXD_KIND_COORD;
+    mo.frac_bits = s->frac;
+    mo.siting = fxd_pixfmt_is_420(s->fmt) ? FXD_SITING_CENTER : FXD_SITING_NONE;
+    if (s->kind == BK_MESH) {
+#if BENCH_HAVE_MESH
+        fxd_mesh_opts mesh = fxd_mesh_opts_default();
+        fxd_mesh_stats ms;
+        int st;
+        mesh.frac_bits = s->frac;
+        mesh.siting = mo.siting;
+        if (cc->layout_kind != NULL)
+            st = fxd_mapgen_mesh(cc->ow, cc->oh, cc->sw, cc->sh, fxd_lens_layout_coord,
+                                 (void *)&cc->ll, &mesh, buf, len, &ms);
+        else
+            st = fxd_mapgen_mesh_lens(&cc->lens, &cc->views[0], &mesh, buf, len, &ms);
+        if (st == FXD_OK && !ms.within_tolerance) {
+            free(*buf);
+            *buf = NULL;
+            return BENCH_MAP_REFUSED;
+        }
+        return st;
+#else
+        return FXD_E_UNSUPPORTED;
+#endif
+    }
+    if (cc->layout_kind != NULL)
+        return fxd_mapgen_layout(&cc->lens, &cc->layout, &mo, buf, len);
+    return fxd_mapgen_lens(&cc->lens, &cc->views[0], &mo, buf, len);
+}
+
+/* The source frame of a format from the scene: GRAY8 its luma, RGB24 the
+ * scene, RGBA the scene with the luma as alpha (so all four channels
+ * carry detail), NV12 the I420 conversion with U and V interleaved. */
+static void fill_source(const case_ctx *cc, const fxd_image *src)
+{
+    size_t n = (size_t)cc->sw * cc->sh, i;
+    size_t nc = (size_t)((cc->sw + 1) / 2) * ((cc->sh + 1) / 2);
+    uint8_t *p = src->data[0];
+    switch (src->fmt) {
+    case FXD_PIX_RGB24: memcpy(p, cc->rgb, n * 3); break;
+    case FXD_PIX_RGBA:
+        for (i = 0; i < n; i++, p += 4) {
+            memcpy(p, cc->rgb + i * 3, 3);
+            p[3] = cc->gray[i];
+        }
+        break;
+    case FXD_PIX_NV12:
+        memcpy(p, cc->yuv, n);
+        for (i = 0; i < nc; i++) {
+            src->data[1][2 * i] = cc->yuv[n + i];
+            src->data[1][2 * i + 1] = cc->yuv[n + nc + i];
+        }
+        break;
+    default: memcpy(p, cc->gray, n); break;
+    }
+}
+
+/* Accuracy of one output against float64 bilinear at the exact positions:
+ * plane 0 (every channel), and NV12's UV plane at the chroma sites. */
+static void measure_acc(const case_ctx *cc, const fxd_image *src, const fxd_image *dst,
+                        fxd_accuracy *acc, fxd_accuracy *chroma)
+{
+    unsigned nch = fxd_pixfmt_plane_bpp(src->fmt, 0);
+    fxd_accuracy_measure(cc->ow, cc->oh, cc->fn, cc->fn_ctx, nch, src->data[0], src->stride[0],
+                         cc->sw, cc->sh, dst->data[0], dst->stride[0], acc);
+    if (src->fmt == FXD_PIX_NV12)
+        fxd_accuracy_measure((cc->ow + 1) / 2, (cc->oh + 1) / 2, chroma_coord, (void *)cc, 2,
+                             src->data[1], src->stride[1], (cc->sw + 1) / 2, (cc->sh + 1) / 2,
+                             dst->data[1], dst->stride[1], chroma);
+}
+
 /* Run one setting: every selected variant, interleaved; append rows. */
 static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R)
 {
     const bench_case *bc = cc->bc;
-    fxd_mapgen_opts mo = fxd_mapgen_opts_default();
-    fxd_lens_view lv;
     uint8_t *map_buf = NULL, *src_buf = NULL;
-    size_t map_len = 0, src_len, dst_len, i, npx = (size_t)bc->ow * bc->oh;
+    size_t map_len = 0, src_len, dst_len, i, npx = (size_t)cc->ow * cc->oh;
     fxd_map map;
     fxd_image src;
     fxd_const_image cs;
@@ -420,8 +614,6 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
     int st = FXD_OK, r, frames = o->frames;
     size_t first_row = R->n;
 
-    lv.lens = &cc->lens;
-    lv.view = &cc->view;
     setting_name(s, sname, sizeof sname);
     memset(v, 0, sizeof v);
 #if FXD_HAVE_OPENCV
@@ -441,7 +633,7 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
             x->pool = cc->pools[ti];
         }
     }
-    if (cvctx != NULL && s->fmt != FXD_PIX_I420) {
+    if (cvctx != NULL) {
         if (in_list(o->impls, "cv-linear")) {
             v[nv].type = V_CV_LINEAR;
             snprintf(v[nv].name, sizeof v[0].name, "cv-linear");
@@ -456,28 +648,20 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
     if (nv == 0)
         return FXD_OK;
 
-    mo.kind = s->kind == BK_WEIGHTS ? FXD_KIND_WEIGHTS : FXD_KIND_COORD;
-    mo.frac_bits = s->frac;
-    mo.siting = fxd_pixfmt_is_420(s->fmt) ? FXD_SITING_CENTER : FXD_SITING_NONE;
-    if (s->kind == BK_MESH) {
-#if BENCH_HAVE_MESH
-        fxd_mesh_opts mesh = fxd_mesh_opts_default();
-        mesh.frac_bits = s->frac;
-        mesh.siting = mo.siting;
-        st = fxd_mapgen_mesh_lens(&cc->lens, &cc->view, &mesh, &map_buf, &map_len, NULL);
-#else
-        st = FXD_E_UNSUPPORTED;
-#endif
-    } else {
-        st = fxd_mapgen_lens(&cc->lens, &cc->view, &mo, &map_buf, &map_len);
+    st = build_map(cc, s, &map_buf, &map_len);
+    if (st == BENCH_MAP_REFUSED) {
+        if (!o->child)
+            printf("%-16s (none: no mesh step keeps the default tolerance across the layout's "
+                   "seams; fxd-map gen refuses it too)\n", sname);
+        return FXD_OK;
     }
     if (st != FXD_OK || (st = fxd_map_open(&map, map_buf, map_len)) != FXD_OK) {
         tool_msg("%s %s: map: %s", bc->name, sname, fxd_status_str(st));
         free(map_buf);
         return st;
     }
-    src_len = fxd_image_packed_size(s->fmt, bc->sw, bc->sh);
-    dst_len = fxd_image_packed_size(s->fmt, bc->ow, bc->oh);
+    src_len = fxd_image_packed_size(s->fmt, cc->sw, cc->sh);
+    dst_len = fxd_image_packed_size(s->fmt, cc->ow, cc->oh);
     src_buf = malloc(src_len);
     scratch = malloc(sizeof *scratch * (size_t)(frames > 0 ? frames : 1));
     if (src_buf == NULL || scratch == NULL) {
@@ -492,17 +676,13 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
             goto out;
         }
         memset(v[k].buf, 0x55, dst_len);
-        fxd_image_wrap_packed(&v[k].dst, s->fmt, bc->ow, bc->oh, v[k].buf);
+        fxd_image_wrap_packed(&v[k].dst, s->fmt, cc->ow, cc->oh, v[k].buf);
     }
-    fxd_image_wrap_packed(&src, s->fmt, bc->sw, bc->sh, src_buf);
+    fxd_image_wrap_packed(&src, s->fmt, cc->sw, cc->sh, src_buf);
     if (o->child) {
         fill_noise(src_buf, src_len, 777u);
-    } else if (s->fmt == FXD_PIX_RGB24) {
-        memcpy(src_buf, cc->rgb, src_len);
     } else {
-        memcpy(src_buf, cc->gray, (size_t)bc->sw * bc->sh);
-        for (i = (size_t)bc->sw * bc->sh; i < src_len; i++)
-            src_buf[i] = (uint8_t)(96u + (i * 37u) % 64u);
+        fill_source(cc, &src);
     }
     cs = fxd_image_const(&src);
 
@@ -609,27 +789,42 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
         }
     }
 
-    /* Accuracy (GRAY8): the first fxd variant and OpenCV, on the scene,
-     * then again on uniform noise. */
-    if (o->accuracy && s->fmt == FXD_PIX_GRAY8) {
+    /* Accuracy, every format: the first fxd variant and OpenCV, on the
+     * scene, then again on uniform noise; the other fxd variants gave the
+     * first one's bytes (checked above), so they share its figures. */
+    if (o->accuracy) {
         for (k = 0; k < nv; k++) {
+            row *w = &R->r[first_row + k];
             if (k == 0 || v[k].type != V_FXD)
-                fxd_accuracy_measure(bc->ow, bc->oh, fxd_lens_view_coord, &lv, 1, src.data[0],
-                                     src.stride[0], bc->sw, bc->sh, v[k].dst.data[0],
-                                     v[k].dst.stride[0], &R->r[first_row + k].acc);
+                measure_acc(cc, &src, &v[k].dst, &w->acc, &w->acc_uv);
         }
         fill_noise(src_buf, src_len, 12345u);
         for (k = 0; k < nv; k++) {
+            row *w = &R->r[first_row + k];
             double dt;
-            if (k != 0 && v[k].type == V_FXD)
+            if (k != 0 && v[k].type == V_FXD) {
+                if (v[0].type == V_FXD)
+                    w->acc_from = &R->r[first_row];
                 continue;
+            }
             bad = &v[k];
             if ((st = run_frame(&map, &cs, &v[k], cvctx, &fill, &dt)) != FXD_OK)
                 goto frame_fail;
-            fxd_accuracy_measure(bc->ow, bc->oh, fxd_lens_view_coord, &lv, 1, src.data[0],
-                                 src.stride[0], bc->sw, bc->sh, v[k].dst.data[0],
-                                 v[k].dst.stride[0], &R->r[first_row + k].acc_noise);
-            R->r[first_row + k].have_acc = 1;
+            measure_acc(cc, &src, &v[k].dst, &w->acc_noise, &w->acc_uv_noise);
+            w->have_acc = 1;
+            w->have_uv = s->fmt == FXD_PIX_NV12;
+        }
+        for (k = 1; k < nv; k++) {
+            row *w = &R->r[first_row + k], *f = w->acc_from;
+            if (f == NULL)
+                continue;
+            w->have_acc = f->have_acc;
+            w->have_uv = f->have_uv;
+            w->acc = f->acc;
+            w->acc_noise = f->acc_noise;
+            w->acc_uv = f->acc_uv;
+            w->acc_uv_noise = f->acc_uv_noise;
+            w->acc_from = NULL;
         }
     }
 
@@ -797,7 +992,7 @@ static int do_callgrind(const options *o, const case_ctx *cc, const char *sname,
     if (!ok)
         return FXD_E_IO;
     *ir_px = ((double)tot[0] - (double)tot[1]) /
-             ((double)o->cg_frames * (double)cc->bc->ow * (double)cc->bc->oh);
+             ((double)o->cg_frames * (double)cc->ow * (double)cc->oh);
     return FXD_OK;
 }
 
@@ -806,14 +1001,12 @@ static int do_callgrind(const options *o, const case_ctx *cc, const char *sname,
 static void print_case_header(const case_ctx *cc)
 {
     const bench_case *bc = cc->bc;
-    printf("\ncase %s: %ux%u equidistant 180 deg fisheye, circle radius %.0f, centred -> "
-           "%ux%u perspective, %.0f deg hfov (%u output px)\n",
-           bc->name, (unsigned)bc->sw, (unsigned)bc->sh, bc->radius, (unsigned)bc->ow,
-           (unsigned)bc->oh, bc->hfov_deg, (unsigned)(bc->ow * bc->oh));
-    printf("%-16s %-10s %3s %9s %9s %6s %5s %8s %7s %6s %6s %5s %10s %5s  %-20s %-12s\n",
+    printf("\ncase %s: %s (%u output px)\n  fxd-map gen %s\n", bc->name, bc->what,
+           (unsigned)(cc->ow * cc->oh), bc->args);
+    printf("%-16s %-10s %3s %9s %9s %6s %5s %8s %7s %6s %6s %5s %10s %5s  %-20s %-12s %s\n",
            "setting", "impl", "thr", "median_ms", "p99_ms", "p99/md", "iqr%", "Mpix/s",
            "ns/px", "Ir/px", "fxd/cv", "xthr", "map_bytes", "B/px", "scene PSNR max mean",
-           "noise PSNR max");
+           "noise PSNR max", "UV: scene PSNR max, noise PSNR max");
 }
 
 static void fmt_opt(char *buf, size_t n, double v, const char *f)
@@ -839,6 +1032,9 @@ static void print_row(const row *r)
     if (r->have_acc)
         printf("  %6.2f %4.1f %+7.4f  %6.2f %4.1f", r->acc.psnr, r->acc.max_abs, r->acc.mean,
                r->acc_noise.psnr, r->acc_noise.max_abs);
+    if (r->have_uv)
+        printf("      %6.2f %4.1f  %6.2f %4.1f", r->acc_uv.psnr, r->acc_uv.max_abs,
+               r->acc_uv_noise.psnr, r->acc_uv_noise.max_abs);
     printf("\n");
 }
 
@@ -869,6 +1065,12 @@ static double loadavg(void)
 }
 
 static double g_load0, g_load1;
+
+/* The frame sizes of the cases run, for the JSON (0: not run). */
+typedef struct case_size {
+    uint32_t sw, sh, ow, oh;
+} case_size;
+static case_size g_case_size[NCASES];
 
 static void cpu_model(char *buf, size_t n)
 {
@@ -935,13 +1137,17 @@ static int write_json(const options *o, const rows *R, int cv_threads)
     else
         tbuf_printf(&j, "  \"callgrind_frames\": null,\n");
     tbuf_printf(&j, "  \"cases\": [");
-    for (k = 0; k < NCASES; k++)
-        tbuf_printf(&j, "%s\n    {\"case\": \"%s\", \"src\": [%u, %u], \"radius\": %.1f, "
-                    "\"projection\": \"equidistant\", \"fov_deg\": 180, \"out\": [%u, %u], "
-                    "\"hfov_deg\": %.1f, \"output_px\": %u}",
-                k ? "," : "", cases[k].name, (unsigned)cases[k].sw, (unsigned)cases[k].sh,
-                cases[k].radius, (unsigned)cases[k].ow, (unsigned)cases[k].oh,
-                cases[k].hfov_deg, (unsigned)(cases[k].ow * cases[k].oh));
+    for (i = 0, k = 0; i < NCASES; i++) {
+        const case_size *z = &g_case_size[i];
+        if (z->ow == 0)
+            continue;
+        tbuf_printf(&j, "%s\n    {\"case\": \"%s\", \"standard\": %s, \"what\": \"%s\", "
+                    "\"fxd_map_gen\": \"%s\", \"src\": [%u, %u], \"out\": [%u, %u], "
+                    "\"output_px\": %u}",
+                    k++ ? "," : "", cases[i].name, cases[i].standard ? "true" : "false",
+                    cases[i].what, cases[i].args, (unsigned)z->sw, (unsigned)z->sh,
+                    (unsigned)z->ow, (unsigned)z->oh, (unsigned)(z->ow * z->oh));
+    }
     tbuf_printf(&j, "\n  ],\n  \"results\": [\n");
     for (i = 0; i < R->n; i++) {
         const row *r = &R->r[i];
@@ -979,6 +1185,10 @@ static int write_json(const options *o, const rows *R, int cv_threads)
         if (r->have_acc) {
             json_acc(&j, "", &r->acc);
             json_acc(&j, "noise_", &r->acc_noise);
+        }
+        if (r->have_uv) {
+            json_acc(&j, "uv_", &r->acc_uv);
+            json_acc(&j, "uv_noise_", &r->acc_uv_noise);
         }
         tbuf_printf(&j, "}%s\n", i + 1 < R->n ? "," : "");
     }
@@ -1173,11 +1383,13 @@ int main(int argc, char **argv)
     }
     list_kernels();
     {
-        static const char *const case_names[] = {"A", "B", "C"};
+        const char *case_names[NCASES];
         const char *impl_names[MAX_KERNELS + 2];
         const char *set_names[NSETTINGS];
         static char set_buf[NSETTINGS][32];
         size_t k;
+        for (k = 0; k < NCASES; k++)
+            case_names[k] = cases[k].name;
         for (k = 0; k < g_nkernels; k++)
             impl_names[k] = g_kernels[k].name;
         impl_names[k++] = "cv-linear";
@@ -1186,7 +1398,7 @@ int main(int argc, char **argv)
             setting_name(&settings[s], set_buf[s], sizeof set_buf[s]);
             set_names[s] = set_buf[s];
         }
-        if ((o.cases && check_list("--case", o.cases, case_names, 3) != 0) ||
+        if ((o.cases && check_list("--case", o.cases, case_names, NCASES) != 0) ||
             (o.only && check_list("--only", o.only, set_names, NSETTINGS) != 0) ||
             (o.impls && check_list("--impl", o.impls, impl_names, k) != 0))
             return TOOL_EXIT_USAGE;
@@ -1262,40 +1474,32 @@ int main(int argc, char **argv)
         int any = 0;
         memset(&cc, 0, sizeof cc);
         cc.bc = &cases[c];
-        if (!in_list(o.cases, cc.bc->name))
+        if (!case_selected(o.cases, cc.bc))
             continue;
         for (s = 0; s < NSETTINGS; s++) {
             char sn[32];
             setting_name(&settings[s], sn, sizeof sn);
-            if (in_list(o.only, sn) && !(settings[s].case_a_only && cc.bc->name[0] != 'A'))
+            if (in_list(o.only, sn))
                 any = 1;
         }
         if (!any)
             continue;
-        if (fxd_lens_init_circle(&cc.lens, FXD_PROJ_EQUIDISTANT, cc.bc->sw, cc.bc->sh,
-                                 (cc.bc->sw - 1) / 2.0, (cc.bc->sh - 1) / 2.0, cc.bc->radius,
-                                 M_PI) != FXD_OK ||
-            fxd_view_init_perspective_hfov(&cc.view, cc.bc->ow, cc.bc->oh,
-                                           cc.bc->hfov_deg * M_PI / 180) != FXD_OK) {
+        if (case_build(&cc) != 0) {
             rc = tool_fail(TOOL_EXIT_INTERNAL, "case %s: lens or view refused", cc.bc->name);
             break;
         }
+        g_case_size[c].sw = cc.sw;
+        g_case_size[c].sh = cc.sh;
+        g_case_size[c].ow = cc.ow;
+        g_case_size[c].oh = cc.oh;
         for (t = 0; t < o.nthreads; t++) {
             if (bands_create(&cc.pools[t], o.threads[t]) != FXD_OK) {
                 rc = tool_fail(TOOL_EXIT_INTERNAL, "cannot start %u threads", o.threads[t]);
                 break;
             }
         }
-        if (rc == TOOL_EXIT_OK && !o.child) {
-            cc.rgb = malloc((size_t)cc.bc->sw * cc.bc->sh * 3);
-            cc.gray = malloc((size_t)cc.bc->sw * cc.bc->sh);
-            if (cc.rgb == NULL || cc.gray == NULL) {
-                rc = tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
-            } else {
-                fxd_scene_render_rgb(&cc.lens, 2, cc.rgb, (size_t)cc.bc->sw * 3);
-                rgb_to_gray(cc.rgb, cc.gray, (size_t)cc.bc->sw * cc.bc->sh);
-            }
-        }
+        if (rc == TOOL_EXIT_OK && !o.child && case_scene(&cc) != FXD_OK)
+            rc = tool_fail(TOOL_EXIT_INTERNAL, "case %s: cannot render the scene", cc.bc->name);
 #if FXD_HAVE_OPENCV
         if (rc == TOOL_EXIT_OK && o.opencv && make_cv(&cc) != FXD_OK)
             rc = tool_fail(TOOL_EXIT_INTERNAL, "case %s: OpenCV maps failed", cc.bc->name);
@@ -1305,7 +1509,7 @@ int main(int argc, char **argv)
         for (s = 0; s < NSETTINGS && rc == TOOL_EXIT_OK; s++) {
             char sn[32];
             setting_name(&settings[s], sn, sizeof sn);
-            if (!in_list(o.only, sn) || (settings[s].case_a_only && cc.bc->name[0] != 'A'))
+            if (!in_list(o.only, sn))
                 continue;
             if (run_setting(&o, &cc, &settings[s], &R) != FXD_OK) {
                 rc = TOOL_EXIT_INTERNAL;
@@ -1322,6 +1526,7 @@ int main(int argc, char **argv)
             bands_destroy(cc.pools[t]);
         free(cc.rgb);
         free(cc.gray);
+        free(cc.yuv);
     }
     if (o.callgrind)
         rmdir(g_cg_dir);

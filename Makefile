@@ -234,7 +234,8 @@ OFF_lenscv := $(filter-out 1,$(LENS_CV))
 $(foreach p,$(CFG_PARTS),$(call fxd_stamp,$(CFG)/$(p).stamp,CFG_$(p),$(if $(OFF_$(p)),$(STALE_$(p)))))
 
 # ---- the build ----------------------------------------------------------------
-.PHONY: all lib tools tests config check check-run check-deps demo install uninstall clean bench
+.PHONY: all lib tools tests config check check-run check-deps demo install uninstall clean bench \
+        bench-gst
 .DEFAULT_GOAL := all
 all: lib tools tests
 
@@ -508,6 +509,11 @@ demo: tools
 
 bench: tools
 	@FXD_BIN=$(BUILD)/bin RUNNER="$(RUNNER)" sh scripts/bench.sh
+
+# GStreamer's OpenCV dewarp element against fxdewarp on the 360-degree
+# panorama, one CPU (host only; docs/bench.md).
+bench-gst: tools
+	@FXD_BIN=$(BUILD)/bin sh scripts/bench-gst-dewarp.sh
 
 # ---- golden vectors (docs/golden.md) ---------------------------------------
 # `make golden` regenerates maps/golden/ (maps, scene, digests.txt, README.md)

@@ -1032,6 +1032,36 @@ static void test_bench_smoke(void **state)
     assert_true(file_has(P("bench.json"), "\"results\": ["));
     assert_true(file_has(P("bench.json"), "\"setting\": \"gray8-coord-F8\""));
     assert_true(file_has(P("bench.json"), "\"threads\": 3"));
+    assert_true(file_has(P("bench.json"), "\"case\": \"C\", \"standard\": true"));
+    assert_false(file_has(P("bench.json"), "\"case\": \"P360\""));
+    assert_int_equal(count_entries(g_dir, 0), 0);
+}
+
+/* The cases beyond the standard ones: --help lists each with the
+ * fxd-map gen flags of its map, and one of them runs end to end in RGBA
+ * with its accuracy (one frame: a smoke test, never a speed figure). */
+static void test_bench_cases(void **state)
+{
+    (void)state;
+    TR_NEED_BIN();
+    assert_int_equal(run_tool(NULL, P("help.txt"), "fxd-bench", "--help", NULL), 0);
+    assert_true(file_has(P("help.txt"), "P360   1920x1920 equidistant 180 deg on a ceiling"));
+    assert_true(file_has(P("help.txt"), "--mount ceiling --view panorama --azimuth -180,180"));
+    assert_true(file_has(P("help.txt"), "--elevation -90,0 --vmap angle --out 3016x960"));
+    assert_true(file_has(P("help.txt"), "P180 "));
+    assert_true(file_has(P("help.txt"), "EQR "));
+    assert_true(file_has(P("help.txt"), "--mount ceiling --quad --tilt -30 --hfov 90"));
+    assert_true(file_has(P("help.txt"), "--proj equisolid --fov 200 --radius 960"));
+    assert_int_equal(run_tool(NULL, NULL, "fxd-bench", "--case", "P361", NULL), 1);
+    assert_int_equal(run_tool(NULL, P("bench.txt"), "fxd-bench", "--case", "P360", "--only",
+                              "rgba-coord-F8", "--impl", "scalar", "--no-opencv", "--threads",
+                              "1", "--frames", "1", "--warmup", "0", "--json", P("bench.json"),
+                              NULL), 0);
+    assert_true(file_has(P("bench.txt"), "case P360: "));
+    assert_true(file_has(P("bench.json"), "\"case\": \"P360\", \"standard\": false"));
+    assert_true(file_has(P("bench.json"), "\"src\": [1920, 1920], \"out\": [3016, 960]"));
+    assert_true(file_has(P("bench.json"), "\"setting\": \"rgba-coord-F8\""));
+    assert_true(file_has(P("bench.json"), "\"noise_psnr_db\": "));
     assert_int_equal(count_entries(g_dir, 0), 0);
 }
 
@@ -2140,6 +2170,7 @@ int main(void)
         cmocka_unit_test(test_threads_image),
         cmocka_unit_test(test_threads_stream),
         cmocka_unit_test(test_bench_smoke),
+        cmocka_unit_test(test_bench_cases),
         cmocka_unit_test(test_lens_write_roundtrip),
         cmocka_unit_test(test_lens_errors),
         cmocka_unit_test(test_lens_import),

@@ -335,6 +335,25 @@ typedef struct variant {
     double *t, cpu, wall;
 } variant;
 
+/* The exact source position of every pixel of a plane, computed once per
+ * case (NAN: invalid): the accuracy reference and OpenCV's maps read them. */
+typedef struct pos_table {
+    uint32_t w, h;
+    double *x, *y;
+} pos_table;
+
+/* A map of the case, built once and shared by the settings that differ
+ * only in the pixel format (gray8, rgb24 and rgba read the same map). */
+typedef struct bench_map {
+    int kind;
+    unsigned frac;
+    fxd_chroma_siting siting;
+    int st;                 /* build_map's answer */
+    uint8_t *buf;
+    size_t len;
+} bench_map;
+#define MAX_MAPS 16
+
 typedef struct case_ctx {
     const bench_case *bc;
     fxd_lens lens;
@@ -349,6 +368,9 @@ typedef struct case_ctx {
     uint32_t sw, sh, ow, oh; /* source and output frames */
     uint8_t *rgb, *gray;    /* the source scene: RGB24, its BT.601 full-range luma */
     uint8_t *yuv;           /* and as BT.601 video-range I420 (C420jpeg sites) */
+    pos_table pos, cpos;    /* exact positions: output plane, 4:2:0 chroma plane */
+    bench_map maps[MAX_MAPS]; /* the maps built so far (settings share them) */
+    unsigned nmaps;
     bands_pool *pools[MAX_THREAD_COUNTS];
 #if FXD_HAVE_OPENCV
     bench_cv *cv;
@@ -365,6 +387,38 @@ static int chroma_coord(void *ctx, double u, double v, double *sx, double *sy)
         return 0;
     *sx = (*sx - 0.5) / 2;
     *sy = (*sy - 0.5) / 2;
+    return 1;
+}
+
+static int pos_fill(pos_table *t, fxd_coord_fn fn, void *ctx, uint32_t w, uint32_t h)
+{
+    uint32_t i, j;
+    size_t n = (size_t)w * h;
+    t->w = w;
+    t->h = h;
+    t->x = malloc(n * sizeof *t->x);
+    t->y = malloc(n * sizeof *t->y);
+    if (t->x == NULL || t->y == NULL)
+        return FXD_E_NOMEM;
+    for (j = 0; j < h; j++) {
+        for (i = 0; i < w; i++) {
+            size_t k = (size_t)j * w + i;
+            if (fn(ctx, i, j, &t->x[k], &t->y[k]) != 1)
+                t->x[k] = t->y[k] = NAN;
+        }
+    }
+    return FXD_OK;
+}
+
+/* fxd_coord_fn over a pos_table (ctx), at the pixel centres only. */
+static int pos_coord(void *ctx, double u, double v, double *sx, double *sy)
+{
+    const pos_table *t = ctx;
+    size_t k = (size_t)v * t->w + (size_t)u;
+    if (isnan(t->x[k]))
+        return 0;
+    *sx = t->x[k];
+    *sy = t->y[k];
     return 1;
 }
 
@@ -464,37 +518,26 @@ static int run_frame(const fxd_map *map, const fxd_const_image *cs, variant *v, 
     return st;
 }
 
-/* Exact source positions for OpenCV's float maps, from the model: the
- * output plane and the 4:2:0 chroma plane (chroma_coord). */
+/* OpenCV's float maps: the exact positions (invalid: far outside, so that
+ * BORDER_CONSTANT fills them). */
 #if FXD_HAVE_OPENCV
-static void exact_positions(fxd_coord_fn fn, void *ctx, uint32_t w, uint32_t h, float *mx,
-                            float *my)
+static float *cv_positions(const double *x, size_t n)
 {
-    uint32_t i, j;
-    for (j = 0; j < h; j++) {
-        for (i = 0; i < w; i++) {
-            double sx, sy;
-            size_t k = (size_t)j * w + i;
-            if (fn(ctx, i, j, &sx, &sy) != 1)
-                sx = sy = -1000.0;
-            mx[k] = (float)sx;
-            my[k] = (float)sy;
-        }
-    }
+    float *m = malloc(n * sizeof *m);
+    size_t k;
+    for (k = 0; m != NULL && k < n; k++)
+        m[k] = isnan(x[k]) ? -1000.0f : (float)x[k];
+    return m;
 }
 
 static int make_cv(case_ctx *cc)
 {
-    uint32_t cw = (cc->ow + 1) / 2, ch = (cc->oh + 1) / 2;
-    size_t n = (size_t)cc->ow * cc->oh, nc = (size_t)cw * ch;
-    float *mx = malloc(n * sizeof *mx), *my = malloc(n * sizeof *my);
-    float *cx = malloc(nc * sizeof *cx), *cy = malloc(nc * sizeof *cy);
+    size_t n = (size_t)cc->pos.w * cc->pos.h, nc = (size_t)cc->cpos.w * cc->cpos.h;
+    float *mx = cv_positions(cc->pos.x, n), *my = cv_positions(cc->pos.y, n);
+    float *cx = cv_positions(cc->cpos.x, nc), *cy = cv_positions(cc->cpos.y, nc);
     int st = FXD_E_NOMEM;
-    if (mx && my && cx && cy) {
-        exact_positions(cc->fn, cc->fn_ctx, cc->ow, cc->oh, mx, my);
-        exact_positions(chroma_coord, cc, cw, ch, cx, cy);
-        st = bench_cv_create(&cc->cv, cc->ow, cc->oh, mx, my, cw, ch, cx, cy);
-    }
+    if (mx && my && cx && cy)
+        st = bench_cv_create(&cc->cv, cc->ow, cc->oh, mx, my, cc->cpos.w, cc->cpos.h, cx, cy);
     free(mx);
     free(my);
     free(cx);
@@ -587,19 +630,60 @@ static void measure_acc(const case_ctx *cc, const fxd_image *src, const fxd_imag
                         fxd_accuracy *acc, fxd_accuracy *chroma)
 {
     unsigned nch = fxd_pixfmt_plane_bpp(src->fmt, 0);
-    fxd_accuracy_measure(cc->ow, cc->oh, cc->fn, cc->fn_ctx, nch, src->data[0], src->stride[0],
-                         cc->sw, cc->sh, dst->data[0], dst->stride[0], acc);
+    fxd_accuracy_measure(cc->ow, cc->oh, pos_coord, (void *)&cc->pos, nch, src->data[0],
+                         src->stride[0], cc->sw, cc->sh, dst->data[0], dst->stride[0], acc);
     if (src->fmt == FXD_PIX_NV12)
-        fxd_accuracy_measure((cc->ow + 1) / 2, (cc->oh + 1) / 2, chroma_coord, (void *)cc, 2,
+        fxd_accuracy_measure(cc->cpos.w, cc->cpos.h, pos_coord, (void *)&cc->cpos, 2,
                              src->data[1], src->stride[1], (cc->sw + 1) / 2, (cc->sh + 1) / 2,
                              dst->data[1], dst->stride[1], chroma);
+}
+
+/* The setting's map from the case's cache, built on first use (the cache
+ * keeps it: do not free *buf). */
+static int get_map(case_ctx *cc, const setting *s, const uint8_t **buf, size_t *len)
+{
+    fxd_chroma_siting siting = fxd_pixfmt_is_420(s->fmt) ? FXD_SITING_CENTER : FXD_SITING_NONE;
+    bench_map *m;
+    unsigned k;
+    for (k = 0; k < cc->nmaps; k++) {
+        m = &cc->maps[k];
+        if (m->kind == s->kind && m->frac == s->frac && m->siting == siting)
+            break;
+    }
+    if (k == cc->nmaps) {
+        if (k == MAX_MAPS)
+            return FXD_E_ARG;
+        m = &cc->maps[cc->nmaps++];
+        m->kind = s->kind;
+        m->frac = s->frac;
+        m->siting = siting;
+        m->st = build_map(cc, s, &m->buf, &m->len);
+    }
+    *buf = m->buf;
+    *len = m->len;
+    return m->st;
+}
+
+static void case_free(case_ctx *cc)
+{
+    unsigned k;
+    for (k = 0; k < cc->nmaps; k++)
+        free(cc->maps[k].buf);
+    free(cc->rgb);
+    free(cc->gray);
+    free(cc->yuv);
+    free(cc->pos.x);
+    free(cc->pos.y);
+    free(cc->cpos.x);
+    free(cc->cpos.y);
 }
 
 /* Run one setting: every selected variant, interleaved; append rows. */
 static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R)
 {
     const bench_case *bc = cc->bc;
-    uint8_t *map_buf = NULL, *src_buf = NULL;
+    const uint8_t *map_buf = NULL;
+    uint8_t *src_buf = NULL;
     size_t map_len = 0, src_len, dst_len, i, npx = (size_t)cc->ow * cc->oh;
     fxd_map map;
     fxd_image src;
@@ -648,7 +732,7 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
     if (nv == 0)
         return FXD_OK;
 
-    st = build_map(cc, s, &map_buf, &map_len);
+    st = get_map(cc, s, &map_buf, &map_len);
     if (st == BENCH_MAP_REFUSED) {
         if (!o->child)
             printf("%-16s (none: no mesh step keeps the default tolerance across the layout's "
@@ -657,7 +741,6 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
     }
     if (st != FXD_OK || (st = fxd_map_open(&map, map_buf, map_len)) != FXD_OK) {
         tool_msg("%s %s: map: %s", bc->name, sname, fxd_status_str(st));
-        free(map_buf);
         return st;
     }
     src_len = fxd_image_packed_size(s->fmt, cc->sw, cc->sh);
@@ -867,7 +950,6 @@ out:
         variant_free(&v[k]);
     free(scratch);
     free(src_buf);
-    free(map_buf);
     return st;
 }
 
@@ -1204,7 +1286,7 @@ static int write_json(const options *o, const rows *R, int cv_threads)
 
 /* ---- main ------------------------------------------------------------------ */
 
-static const char help_text[] =
+static const char help_head[] =
     "Usage: fxd-bench [--case LIST] [--only LIST] [--impl LIST | --kernel K] [--threads LIST]\n"
     "                 [--frames N] [--warmup N] [--no-opencv] [--no-accuracy]\n"
     "                 [--callgrind] [--callgrind-frames K] [--json FILE]\n"
@@ -1215,23 +1297,29 @@ static const char help_text[] =
     "CV_16SC2 fixed-point maps, one thread) when built with OpenCV - interleaved\n"
     "frame by frame after warm-up rounds, every frame timed on its own. Prints\n"
     "median, p99 and spread of the per-frame time, Mpix/s, ns per output pixel,\n"
-    "map bytes, the time ratio to OpenCV linear, the speed-up over 1 thread and\n"
-    "the error against float64 bilinear at the exact positions (gray8). Every\n"
-    "variant's output must equal the first one's byte for byte.\n"
-    "  A  equidistant 180 deg fisheye 1920x1920 (radius 960) -> 1920x1080, 120 deg hfov\n"
-    "  B  1280x960 (radius 480) -> 1280x720;  C  640x480 (radius 240) -> 640x360\n"
+    "map bytes, the time ratio to OpenCV linear, the speed-up over 1 thread and,\n"
+    "for every format, the error against float64 bilinear at the exact positions\n"
+    "(all channels of plane 0; NV12 also its UV plane). Every variant's output\n"
+    "must equal the first one's byte for byte.\n"
     "\n"
-    "  --case LIST         cases, e.g. A or A,C (default: all)\n"
-    "  --only LIST         settings, e.g. gray8-coord-F8,nv12-weights-F7 (default: all:\n"
-    "                      gray8 and nv12 coord F5 F8, weights F7 (and F5 for gray8),\n"
-    "                      mesh F8 (default tolerance, when the library has mesh maps),\n"
-    "                      and rgb24-coord-F8 on case A)\n"
+    "Cases (* standard: run without --case), each the map of 'fxd-map gen FLAGS':\n";
+
+static const char help_tail[] =
+    "\n"
+    "  --case LIST         cases, e.g. A or P360,QUAD, or all (default: the standard\n"
+    "                      ones, A,B,C)\n"
+    "  --only LIST         settings FORMAT-KIND-F, e.g. gray8-coord-F8,rgba-mesh-F8\n"
+    "                      (default: all: gray8, nv12, rgb24 and rgba, each with coord\n"
+    "                      F5 and F8, weights F7 and mesh F8 (default tolerance, when\n"
+    "                      the library has mesh maps), and gray8-weights-F5; a mesh\n"
+    "                      that fxd-map gen refuses, as across a quad's seams, is left\n"
+    "                      out with a line that says so)\n"
     "  --impl LIST         kernels (scalar, sse2, avx2, neon: those the build and CPU\n"
     "                      have) and cv-linear, cv-nearest (default: all)\n"
     "  --kernel K          only kernel K's variants (as --impl K: scalar, sse2,\n"
     "                      avx2 or neon; also FXD_KERNEL=K); not with --impl\n"
     "  --threads LIST      thread counts of the fxdewarp variants (default 1,2)\n"
-    "  --frames N          timed frames per variant (default 200)\n"
+    "  --frames N          timed frames per variant (default 100)\n"
     "  --warmup N          untimed rounds first (default 10)\n"
     "  --no-opencv         leave OpenCV out even when built in\n"
     "  --no-accuracy       skip the accuracy measurement\n"
@@ -1245,13 +1333,54 @@ static const char help_text[] =
     "Columns: p99/md = p99 / median; iqr% = (p75 - p25) / median; fxd/cv = median\n"
     "time over OpenCV linear's (1 thread; below 1: fxdewarp is faster); xthr =\n"
     "speed-up over the same kernel on 1 thread; Ir/px = instructions per output\n"
-    "pixel (NV12: per luma pixel, chroma included). Percentiles are nearest-rank.\n"
+    "pixel (NV12: per luma pixel, chroma included); PSNR (dB) and max (levels)\n"
+    "against float64 bilinear, on the rendered scene and on uniform noise, mean\n"
+    "the signed mean error; UV: NV12's chroma plane. Percentiles are nearest-rank.\n"
     "\n"
     "Examples:\n"
     "  fxd-bench --case A --frames 500 --json bench.json\n"
-    "  fxd-bench --case A --only gray8-coord-F5 --frames 1000 --threads 1\n"
+    "  fxd-bench --case all --frames 50 --json bench.json     (the full table)\n"
+    "  fxd-bench --case P360 --only rgba-coord-F8 --impl avx2,cv-linear --threads 1\n"
     "  fxd-bench --case C --callgrind --no-accuracy --frames 50\n"
     "\n";
+
+/* `text` from column `col` on, its words wrapped below 80 columns at
+ * column `indent`; a flag stays on the line of its value. */
+static void print_wrapped(const char *text, size_t col, size_t indent)
+{
+    const char *p = text;
+    while (*p) {
+        size_t n = strcspn(p, " ");
+        if (strncmp(p, "--", 2) == 0 && p[n] == ' ' && strncmp(p + n + 1, "--", 2) != 0)
+            n += 1 + strcspn(p + n + 1, " ");
+        if (col > indent && col + 1 + n > 79) {
+            printf("\n%*s", (int)indent, "");
+            col = indent;
+        } else if (col > indent) {
+            putchar(' ');
+            col++;
+        }
+        printf("%.*s", (int)n, p);
+        col += n;
+        p += n;
+        p += strspn(p, " ");
+    }
+    putchar('\n');
+}
+
+static void print_help(void)
+{
+    size_t c;
+    fputs(help_head, stdout);
+    for (c = 0; c < NCASES; c++) {
+        printf("  %-5s%s ", cases[c].name, cases[c].standard ? "*" : " ");
+        print_wrapped(cases[c].what, 9, 9);
+        printf("         fxd-map gen");
+        print_wrapped(cases[c].args, 20, 13);
+    }
+    fputs(help_tail, stdout);
+    fputs(tool_exit_codes_help, stdout);
+}
 
 enum {
     F_CASE = 1, F_ONLY, F_IMPL, F_THREADS, F_FRAMES, F_WARMUP, F_NO_OPENCV, F_NO_ACC,
@@ -1325,7 +1454,7 @@ int main(int argc, char **argv)
 
     tool_set_name("fxd-bench", "fxd-bench");
     memset(&o, 0, sizeof o);
-    o.frames = 200;
+    o.frames = 100;
     o.warmup = 10;
     o.threads[0] = 1;
     o.threads[1] = 2;
@@ -1339,8 +1468,7 @@ int main(int argc, char **argv)
         case TOOL_ARG_BAD: return TOOL_EXIT_USAGE;
         case TOOL_ARG_POSITIONAL: return tool_usage("unexpected argument '%s'", v);
         case F_HELP:
-            fputs(help_text, stdout);
-            fputs(tool_exit_codes_help, stdout);
+            print_help();
             return TOOL_EXIT_OK;
         case F_CASE: o.cases = v; break;
         case F_ONLY: o.only = v; break;
@@ -1500,6 +1628,10 @@ int main(int argc, char **argv)
         }
         if (rc == TOOL_EXIT_OK && !o.child && case_scene(&cc) != FXD_OK)
             rc = tool_fail(TOOL_EXIT_INTERNAL, "case %s: cannot render the scene", cc.bc->name);
+        if (rc == TOOL_EXIT_OK &&
+            (pos_fill(&cc.pos, cc.fn, cc.fn_ctx, cc.ow, cc.oh) != FXD_OK ||
+             pos_fill(&cc.cpos, chroma_coord, &cc, (cc.ow + 1) / 2, (cc.oh + 1) / 2) != FXD_OK))
+            rc = tool_fail(TOOL_EXIT_INTERNAL, "out of memory");
 #if FXD_HAVE_OPENCV
         if (rc == TOOL_EXIT_OK && o.opencv && make_cv(&cc) != FXD_OK)
             rc = tool_fail(TOOL_EXIT_INTERNAL, "case %s: OpenCV maps failed", cc.bc->name);
@@ -1524,9 +1656,7 @@ int main(int argc, char **argv)
 #endif
         for (t = 0; t < o.nthreads; t++)
             bands_destroy(cc.pools[t]);
-        free(cc.rgb);
-        free(cc.gray);
-        free(cc.yuv);
+        case_free(&cc);
     }
     if (o.callgrind)
         rmdir(g_cg_dir);

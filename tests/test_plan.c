@@ -140,6 +140,11 @@ static void test_run_matches_remap(void **state)
                 continue; /* not on this build or CPU */
             assert_int_equal(st, FXD_OK);
             assert_int_equal(plan.kernel, kernels[k]);
+            /* whole rows, or blocks of any even size (plan.h): the same bytes */
+            if (i % 3u != 0u) {
+                plan.block_w = 2u * (1u + tu_rng_below(&r, 12));
+                plan.block_h = 2u * (1u + tu_rng_below(&r, 8));
+            }
             tu_image_randomize(&out, &r);
             /* random bands that partition the frame */
             for (y0 = 0; y0 < oh; y0 = y1) {
@@ -150,8 +155,9 @@ static void test_run_matches_remap(void **state)
                                  FXD_OK);
             }
             if (!tu_image_equal(&ref.img, &out.img))
-                fail_msg("map %u (%s, kind %d, %ux%u from %ux%u): kernel %s differs", i,
-                         fxd_pixfmt_name(fmt), kind, ow, oh, sw, sh, fxd_plan_kernel_name(&plan));
+                fail_msg("map %u (%s, kind %d, %ux%u from %ux%u): kernel %s, blocks %ux%u differs",
+                         i, fxd_pixfmt_name(fmt), kind, ow, oh, sw, sh,
+                         fxd_plan_kernel_name(&plan), plan.block_w, plan.block_h);
             assert_true(tu_image_guards_ok(&out));
         }
         assert_int_equal(fxd_remap_set_kernel(FXD_KERNEL_AUTO), FXD_OK);

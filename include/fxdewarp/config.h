@@ -50,6 +50,26 @@
 #endif
 #endif
 
+/* The traversal a plan takes (fxdewarp/plan.h): whole output rows while
+ * the source rows one band of the slice table reads (all planes, at their
+ * strides) fit FXD_PLAN_CACHE bytes, else output blocks of FXD_PLAN_BLOCK_W
+ * x FXD_PLAN_BLOCK_H pixels (even sizes), whose source footprint is a
+ * small part of those rows. Rows read a dense map in one stream, which
+ * blocks break up, so blocks pay only where the rows' source would miss
+ * the last-level cache and the TLB: a 360-degree panorama in RGBA, whose
+ * every output row is a circle through the whole fisheye frame
+ * (docs/architecture.md gives the figures). Not in a small build
+ * (FXD_SMALL_CODE): rows. */
+#ifndef FXD_PLAN_CACHE
+#define FXD_PLAN_CACHE (8u * 1024u * 1024u)
+#endif
+#ifndef FXD_PLAN_BLOCK_W
+#define FXD_PLAN_BLOCK_W 384u
+#endif
+#ifndef FXD_PLAN_BLOCK_H
+#define FXD_PLAN_BLOCK_H 384u
+#endif
+
 /* 1: fxd_status_str() has the texts of the statuses only the host layers
  * return (FXD_E_NOMEM, FXD_E_IO, FXD_E_PARSE, FXD_E_EOF, FXD_E_TRUNCATED,
  * FXD_E_MODEL, FXD_E_SITING); 0: it calls them "unknown status", which

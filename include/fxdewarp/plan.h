@@ -36,8 +36,9 @@ extern "C" {
 
 /**
  * A plan: caller-owned memory of sizeof(fxd_plan) bytes (a compile-time
- * constant), filled by fxd_plan_init(). Every field is read-only for the
- * caller; `map` must stay valid (and unmoved) while the plan is used.
+ * constant), filled by fxd_plan_init(). Every field but block_w and
+ * block_h is read-only for the caller; `map` must stay valid (and
+ * unmoved) while the plan is used.
  */
 typedef struct fxd_plan {
     const fxd_map *map;
@@ -47,6 +48,13 @@ typedef struct fxd_plan {
     size_t src_stride[FXD_MAX_PLANES];   /* the strides planned for (planes of fmt) */
     size_t dst_stride[FXD_MAX_PLANES];
     uint32_t band_h;                     /* output rows per band, a power of two */
+    /* The traversal fxd_plan_run() takes (docs/architecture.md): output
+     * blocks of block_w x block_h pixels, left to right in rows of blocks
+     * within the band run, when a band's source rows would not stay in
+     * cache (FXD_PLAN_CACHE, config.h); block_w 0: whole rows, top to
+     * bottom. The one pair of fields a caller may change (0, or even sizes
+     * of at least 2; a small build walks rows): the bytes are the same. */
+    uint32_t block_w, block_h;
     uint32_t nbands;                     /* ceil(out_height / band_h) <= FXD_PLAN_BANDS */
     /* Source rows band b (output rows [b band_h, (b + 1) band_h)) reads, in
      * rows of the full (luma) plane, all planes together: a 4:2:0 chroma

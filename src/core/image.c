@@ -4,28 +4,21 @@
 #include "fxdewarp/image.h"
 #include "fxdewarp/status.h"
 
+/* Planes and plane 0's bytes a pixel, by format: NONE, GRAY8, RGB24, RGBA,
+ * NV12 (its UV plane: 2), I420, YUYV, UYVY (a 4-byte macropixel). */
+static const uint8_t fmt_planes[8] = {0, 1, 1, 1, 2, 3, 1, 1};
+static const uint8_t fmt_bpp0[8] = {0, 1, 3, 4, 1, 1, 4, 4};
+
 unsigned fxd_pixfmt_planes(fxd_pixfmt fmt)
 {
-    switch (fmt) {
-    case FXD_PIX_GRAY8: case FXD_PIX_RGB24: case FXD_PIX_RGBA: return 1;
-    case FXD_PIX_YUYV: case FXD_PIX_UYVY: return 1;
-    case FXD_PIX_NV12: return 2;
-    case FXD_PIX_I420: return 3;
-    default: return 0;
-    }
+    return (unsigned)fmt < 8u ? fmt_planes[fmt] : 0u;
 }
 
 unsigned fxd_pixfmt_plane_bpp(fxd_pixfmt fmt, unsigned plane)
 {
     if (plane >= fxd_pixfmt_planes(fmt))
         return 0;
-    switch (fmt) {
-    case FXD_PIX_RGB24: return 3;
-    case FXD_PIX_RGBA: return 4;
-    case FXD_PIX_YUYV: case FXD_PIX_UYVY: return 4; /* a macropixel */
-    case FXD_PIX_NV12: return plane == 0 ? 1u : 2u;
-    default: return 1;
-    }
+    return fmt == FXD_PIX_NV12 && plane != 0u ? 2u : plane != 0u ? 1u : fmt_bpp0[fmt];
 }
 
 int fxd_pixfmt_is_420(fxd_pixfmt fmt)
@@ -40,16 +33,16 @@ int fxd_pixfmt_is_422(fxd_pixfmt fmt)
 
 const char *fxd_pixfmt_name(fxd_pixfmt fmt)
 {
-    switch (fmt) {
-    case FXD_PIX_GRAY8: return "gray8";
-    case FXD_PIX_RGB24: return "rgb24";
-    case FXD_PIX_RGBA: return "rgba";
-    case FXD_PIX_NV12: return "nv12";
-    case FXD_PIX_I420: return "i420";
-    case FXD_PIX_YUYV: return "yuyv";
-    case FXD_PIX_UYVY: return "uyvy";
-    default: return "?";
-    }
+    /* by format, each NUL-terminated: one block, no pointer table */
+    static const char names[] = "?\0gray8\0rgb24\0rgba\0nv12\0i420\0yuyv\0uyvy";
+    const char *p = names;
+    unsigned i;
+    if ((unsigned)fmt >= 8u)
+        return names;
+    for (i = 0; i < (unsigned)fmt; i++)
+        while (*p++ != '\0')
+            ;
+    return p;
 }
 
 fxd_fill fxd_fill_default(fxd_pixfmt fmt)

@@ -18,15 +18,9 @@
 
 unsigned fxd_map_entry_size(unsigned entry_format)
 {
-    switch (entry_format) {
-    case FXD_EFMT_COORD_U16: return 4;
-    case FXD_EFMT_COORD_U24: return 6;
-    case FXD_EFMT_WEIGHTS_U16: return 12;
-    case FXD_EFMT_VERTEX_S16: return 4;
-    case FXD_EFMT_VERTEX_S24: return 6;
-    case FXD_EFMT_SPAN_U32: return 4;
-    default: return 0;
-    }
+    /* COORD_U16, COORD_U24, WEIGHTS_U16, VERTEX_S16, VERTEX_S24, SPAN_U32 */
+    static const uint8_t size[7] = {0, 4, 6, 12, 4, 6, 4};
+    return entry_format < 7u ? size[entry_format] : 0u;
 }
 
 static uint32_t half_up(uint32_t n)

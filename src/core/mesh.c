@@ -20,6 +20,7 @@
 
 #include "fxdewarp/mesh.h"
 #include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
 #include "le.h"
 #include "remap_internal.h"
 #include "spans.h"
@@ -344,7 +345,7 @@ static void run_fused(const fxdi_kernels *k, const mesh_row *m, fxdi_mesh_fn fn,
 
 void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                   uint32_t y0, uint32_t y1, uint32_t wy, uint32_t wh)
+                   const fxd_rect *o, uint32_t wy, uint32_t wh)
 {
     const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
     uint8_t buf[FXD_MESH_CHUNK * 6u];
@@ -376,13 +377,25 @@ void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
     chunk.entry_size = (uint8_t)(ofmt == FXD_EFMT_COORD_U16 ? 4u : 6u);
     chunk.entries = buf;
 
-    for (y = y0; y < y1; y++) {
+    for (y = o->y; y < o->y + o->h; y++) {
         uint8_t *d = dst + (size_t)y * ds;
+#if FXD_SMALL_CODE /* whole rows */
+        const uint32_t xb = mp->width;
         uint32_t x0, x1, end = 0;
+#else
+        const uint32_t xb = o->x + o->w;
+        uint32_t x0, x1, end = o->x;
+#endif
         fxdi_span_it it;
         mesh_set_row(mp, &m, y);
         fxdi_span_first(mp, y, &it);
         while (fxdi_span_get(&it, &x0, &x1)) {
+#if !FXD_SMALL_CODE /* (a small build: whole rows) */
+            x0 = x0 > end ? x0 : end; /* the span's part inside [o->x, xb) */
+            x1 = x1 < xb ? x1 : xb;
+            if (x0 >= x1)
+                continue;
+#endif
             fxdi_fill_layout(d + (size_t)end * px, x0 - end, nch, lane, fill);
 #if FXDI_HAVE_SSE2 || FXDI_HAVE_AVX2 || FXDI_HAVE_NEON
             if (fn != NULL)
@@ -393,7 +406,7 @@ void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch,
                 run_chunked(k, &m, &chunk, buf, x0, x1, src, ss, d, nch, lane, fill);
             end = x1;
         }
-        fxdi_fill_layout(d + (size_t)end * px, mp->width - end, nch, lane, fill);
+        fxdi_fill_layout(d + (size_t)end * px, xb - end, nch, lane, fill);
     }
 }
 

@@ -14,16 +14,26 @@
 
 void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                     const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                    uint32_t y0, uint32_t y1)
+                    const fxd_rect *o)
 {
     uint32_t y;
+#if FXD_SMALL_CODE
+    const fxd_map_plane *part = mp; /* whole rows */
+    const size_t at = 0, dat = 0;
+#else
+    const unsigned px = lane == 0u ? nch : (lane - 1u) >> 1 ? 4u : 2u;
+    const size_t at = (size_t)o->x * mp->entry_size, dat = (size_t)o->x * px;
+    fxd_map_plane sub = *mp; /* o->w entries of a row, from o->x */
+    const fxd_map_plane *part = &sub;
+    sub.width = o->w;
+#endif
     if (mp->type == FXD_SECT_MESH) { /* mesh.c: positions from the vertex grid */
-        fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, y0, y1, 0, mp->src_height);
+        fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, o, 0, mp->src_height);
         return;
     }
-    for (y = y0; y < y1; y++)
-        fxdi_row(k, mp, mp->entries + (size_t)y * mp->row_bytes, src, ss, dst + (size_t)y * ds,
-                 nch, lane, fill);
+    for (y = o->y; y < o->y + o->h; y++)
+        fxdi_row(k, part, mp->entries + (size_t)y * mp->row_bytes + at, src, ss,
+                 dst + (size_t)y * ds + dat, nch, lane, fill);
 }
 
 /* Where plane p of a frame of format fmt runs (fxdi_plan_rows): the
@@ -61,7 +71,7 @@ static void plane_at(const fxd_map *map, fxd_pixfmt fmt, unsigned p, uint32_t y0
 
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
-                    const fxdi_window *w)
+                    const fxdi_window *w, uint32_t bw, uint32_t bh)
 {
     const unsigned n = plane_runs(src->fmt);
     unsigned p;
@@ -73,9 +83,28 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
         plane_at(map, src->fmt, p, y0, y1, &r);
         if (r.a >= r.b)
             continue;
-        if (w == NULL) {
+        if (w == NULL && FXD_SMALL_CODE) { /* whole rows */
+            (void)bh;
+            o.x = 0;
+            o.w = r.mp->width;
+            o.y = r.a;
+            o.h = r.b - r.a;
             fxdi_run_plane(k, r.mp, r.nch, r.lane, src->data[r.i], src->stride[r.i],
-                           dst->data[r.i], dst->stride[r.i], fill + p, r.a, r.b);
+                           dst->data[r.i], dst->stride[r.i], fill + p, &o);
+            continue;
+        }
+        if (w == NULL) {
+            /* blocks (chroma planes: half as wide, 4:2:0 half as tall) or whole rows */
+            const uint32_t pw = r.mp->width, bx = bw == 0u ? pw : p != 0u ? bw / 2u : bw;
+            const uint32_t by = bw == 0u ? r.b - r.a : r.sub ? bh / 2u : bh;
+            for (o.y = r.a; o.y < r.b; o.y += o.h) {
+                o.h = r.b - o.y < by ? r.b - o.y : by;
+                for (o.x = 0; o.x < pw; o.x += o.w) {
+                    o.w = pw - o.x < bx ? pw - o.x : bx;
+                    fxdi_run_plane(k, r.mp, r.nch, r.lane, src->data[r.i], src->stride[r.i],
+                                   dst->data[r.i], dst->stride[r.i], fill + p, &o);
+                }
+            }
             continue;
         }
         o.x = h.x = 0;
@@ -105,7 +134,7 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
         if (!FXD_SMALL_CODE && r.mp->type == FXD_SECT_MESH && g.s == 0u)
             /* positions moved in the mesh path, where the fused kernels run */
             fxdi_mesh_run(k, r.mp, r.nch, r.lane, base, src->stride[r.i], dst->data[r.i],
-                          dst->stride[r.i], fill + p, r.a, r.b, h.y, h.h);
+                          dst->stride[r.i], fill + p, &o, h.y, h.h);
         else
             fxdi_tile_plane(k, r.mp, r.nch, r.lane, base, src->stride[r.i],
                             dst->data[r.i] + (size_t)r.a * dst->stride[r.i], dst->stride[r.i],
@@ -205,7 +234,8 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
 {
     const fxdi_kernels *k;
     unsigned np, p;
-    uint32_t b;
+    uint32_t b, span = 0;
+    uint64_t rowbytes = 0;
     int st;
 
     if (plan == NULL || map == NULL || src_stride == NULL || dst_stride == NULL ||
@@ -258,7 +288,23 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
                      &lo, &hi);
         plan->band_first[b] = (uint16_t)(lo == UINT32_MAX ? 1u : lo);
         plan->band_last[b] = (uint16_t)(lo == UINT32_MAX ? 0u : hi);
+        if (!FXD_SMALL_CODE && lo != UINT32_MAX && hi - lo + 1u > span)
+            span = hi - lo + 1u;
     }
+    /* The traversal: whole rows while the source rows a band reads fit
+     * FXD_PLAN_CACHE bytes, else blocks (a small build: rows). */
+    plan->block_w = plan->block_h = 0;
+#if !FXD_SMALL_CODE
+    for (p = 0; p < np; p++)
+        rowbytes += src_stride[p];
+    if ((uint64_t)span * rowbytes > FXD_PLAN_CACHE && map->out_width > FXD_PLAN_BLOCK_W) {
+        plan->block_w = FXD_PLAN_BLOCK_W;
+        plan->block_h = FXD_PLAN_BLOCK_H;
+    }
+#else
+    (void)span;
+    (void)rowbytes;
+#endif
     return FXD_OK;
 }
 
@@ -315,7 +361,7 @@ static int plan_go(const fxd_plan *plan, const fxd_const_image *src, uint32_t fi
         return st;
     f = fill != NULL ? *fill : fxd_fill_default(plan->fmt);
     fxdi_plan_rows((const fxdi_kernels *)plan->kernels, plan->map, src, dst, f.v, y0, y1,
-                   ring < 0 ? NULL : &w);
+                   ring < 0 ? NULL : &w, plan->block_w, plan->block_h);
     return FXD_OK;
 }
 

@@ -6,6 +6,7 @@
  */
 #include "fxdewarp/remap.h"
 #include "fxdewarp/status.h"
+#include "fxdewarp/tile.h"
 #include "remap_internal.h"
 
 int fxd_remap_plane_u8(const fxd_map_plane *mp, unsigned nch,
@@ -13,6 +14,7 @@ int fxd_remap_plane_u8(const fxd_map_plane *mp, unsigned nch,
                        uint8_t *dst, size_t dst_stride,
                        const uint8_t *fill, uint32_t y0, uint32_t y1)
 {
+    fxd_rect o;
     if (mp == NULL || mp->type == 0u || mp->entries == NULL || src == NULL || dst == NULL ||
         nch == 0u || nch > 4u)
         return FXD_E_ARG;
@@ -20,8 +22,12 @@ int fxd_remap_plane_u8(const fxd_map_plane *mp, unsigned nch,
         return FXD_E_STRIDE;
     if (fill == NULL || y0 >= y1 || y1 > mp->height)
         return FXD_E_ARG;
+    o.x = 0;
+    o.y = y0;
+    o.w = mp->width;
+    o.h = y1 - y0;
     fxdi_run_plane(fxdi_kernels_default(), mp, nch, 0, src, src_stride, dst, dst_stride, fill,
-                   y0, y1);
+                   &o);
     return FXD_OK;
 }
 
@@ -33,7 +39,7 @@ int fxd_remap(const fxd_map *map, const fxd_const_image *src, const fxd_image *d
     if (st != FXD_OK)
         return st;
     f = fill != NULL ? *fill : fxd_fill_default(src->fmt);
-    fxdi_plan_rows(fxdi_kernels_default(), map, src, dst, f.v, y0, y1, NULL);
+    fxdi_plan_rows(fxdi_kernels_default(), map, src, dst, f.v, y0, y1, NULL, 0, 0);
     return FXD_OK;
 }
 

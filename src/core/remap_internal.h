@@ -87,18 +87,23 @@ typedef struct fxdi_window {
 /* Output rows [y0, y1) of a frame (plan.c): every map plane over its image
  * planes, 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)), packed 4:2:2 as two
  * lanes, through the kernels k. The caller has checked map, images and
- * band as fxd_remap() documents; fill holds the format's fill values. w:
+ * band as fxd_remap() documents; fill holds the format's fill values.
+ * bw: 0, or the frame is walked in output blocks of bw x bh (full-plane
+ * pixels; even, for the chroma planes' halves). w:
  * NULL, or src is slice mode's window or ring w (positions moved by its
  * first row: the mesh path, or the tile path where a band reads across a
  * ring's end). */
 void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_image *src,
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
-                    const fxdi_window *w);
+                    const fxdi_window *w, uint32_t bw, uint32_t bh);
 
-/* Rows [y0, y1) of one map plane in layout (nch, lane) (plan.c). */
+/* Output rectangle o of one map plane in layout (nch, lane) (plan.c):
+ * dst is the plane's first row, o in its pixels; whole rows (o->x 0,
+ * o->w the plane's width) in a small build. */
+struct fxd_rect;
 void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                     const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                    uint32_t y0, uint32_t y1);
+                    const struct fxd_rect *o);
 
 /* fxd_remap()'s checks of a frame and a band (plan.c), in this order:
  * FXD_E_ARG (NULL, a map without a full plane), FXD_E_FORMAT (formats
@@ -136,8 +141,8 @@ void fxdi_mesh_chunk(const fxd_map_plane *mp, uint32_t y, uint32_t x, uint32_t n
  * uses it for a tile's rectangle. */
 unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp);
 
-/* Rows [y0, y1) of a mesh plane (mp->type FXD_SECT_MESH, validated) into
- * dst (pitch ds) in layout (nch, lane) through the kernels k (mesh.c):
+/* Output rectangle o of a mesh plane (mp->type FXD_SECT_MESH, validated)
+ * into dst (its first row, pitch ds) in layout (nch, lane) through the kernels k (mesh.c):
  * the fused mesh kernel where k has one for the layout, else positions
  * generated a chunk of FXD_MESH_CHUNK pixels at a time into COORD entries
  * on the stack, then fxdi_row(); pixels outside the row's spans get
@@ -146,7 +151,7 @@ unsigned fxdi_mesh_chunk_format(const fxd_map_plane *mp);
  * row the band reads), positions moved up by wy. */
 void fxdi_mesh_run(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                    const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
-                   uint32_t y0, uint32_t y1, uint32_t wy, uint32_t wh);
+                   const struct fxd_rect *o, uint32_t wy, uint32_t wh);
 
 /* ---- SIMD row kernels -----------------------------------------------------
  * One file per architecture (remap_sse2.c, remap_avx2.c, remap_neon.c),

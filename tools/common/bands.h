@@ -56,9 +56,11 @@ void bands_split(uint32_t height, unsigned nbands, unsigned i, uint32_t *y0, uin
 unsigned bands_count(uint32_t height, unsigned nthreads);
 
 /**
- * Remap the whole frame: fxd_remap over the pool's bands (arguments as
- * fxd_remap's, fill NULL for the default), concurrently, and return when
- * every band is done.
+ * Remap the whole frame over the pool's bands (arguments as fxd_remap's,
+ * fill NULL for the default), concurrently, and return when every band
+ * is done: through a plan of the map, format and strides with the process
+ * default kernel (kept for the next frames), or fxd_remap where no plan
+ * takes the frame. The same bytes either way.
  * @return FXD_OK, or the status of the lowest-numbered band that failed
  *         (FXD_E_ARG for a NULL pool or map).
  */

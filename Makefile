@@ -142,7 +142,7 @@ CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
 # Per-file flags of the SIMD kernels (src/core/remap_<arch>.c). Every file
 # is compiled on every target and is empty unless it is for that target;
 # only remap_avx2.c needs a flag beyond the target's baseline (x86-64 has
-# SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). dispatch.c picks
+# SSE2, aarch64 and the armv7 ARCH_CFLAGS above have NEON). plan.c picks
 # AVX2 at run time (CPUID), so nothing else may be built with -mavx2.
 # With GCC remap_avx2.c is also scheduled before register allocation,
 # pressure-aware (-fschedule-insns -fsched-pressure, when $(CC) takes them;

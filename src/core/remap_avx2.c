@@ -1,7 +1,7 @@
 /*
  * remap_avx2.c - AVX2 row kernels of the dense coordinate maps (x86-64).
  *
- * Compiled with -mavx2 (the Makefile's per-file flags); dispatch.c binds
+ * Compiled with -mavx2 (the Makefile's per-file flags); plan.c binds
  * it only where CPUID and XGETBV say AVX2 is usable. Bit-exact with the
  * scalar reference in remap_ref.c; remap_internal.h has the kernel contract.
  *

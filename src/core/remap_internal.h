@@ -23,7 +23,7 @@
  * YUYV luma 0, chroma 1; UYVY luma 1, chroma 0. Pixel x of source row y is
  * at src[y ss + 2x + off], chroma column c at src[y ss + 4c + off] (U) and
  * 2 bytes after it (V); output pixel i at d[2i + off], column i at
- * d[4i + off] and d[4i + off + 2]. The SIMD path (dispatch.c) reads a lane
+ * d[4i + off] and d[4i + off + 2]. The SIMD path (plan.c) reads a lane
  * as a plane of 2 (luma) or 4 (chroma) interleaved channels from the
  * plane's first byte (so every read stays inside the plane's
  * (sh - 1) ss + 2 sw or 4 sw bytes), remaps a chunk of it with the
@@ -41,7 +41,7 @@ void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const u
 void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                    size_t ss, uint8_t *d, unsigned lane, const uint8_t *fill);
 
-/* The kernels a plan binds (dispatch.c): one architecture's row and mesh
+/* The kernels a plan binds (plan.c): one architecture's row and mesh
  * kernels and its packed 4:2:2 lane merge; NULL is the scalar reference.
  * merge(d, t, bytes, off): d's bytes of parity off from t, the others kept,
  * `bytes` a multiple of merge_bytes. */
@@ -84,7 +84,7 @@ typedef struct fxdi_window {
     uint32_t need[2];
 } fxdi_window;
 
-/* Output rows [y0, y1) of a frame (plan.c): every map plane over its image
+/* Output rows [y0, y1) of a frame (remap.c): every map plane over its image
  * planes, 4:2:0 chroma rows [ceil(y0/2), ceil(y1/2)), packed 4:2:2 as two
  * lanes, through the kernels k. The caller has checked map, images and
  * band as fxd_remap() documents; fill holds the format's fill values.
@@ -97,7 +97,7 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
                     const fxd_image *dst, const uint8_t *fill, uint32_t y0, uint32_t y1,
                     const fxdi_window *w, uint32_t bw, uint32_t bh);
 
-/* Output rectangle o of one map plane in layout (nch, lane) (plan.c):
+/* Output rectangle o of one map plane in layout (nch, lane) (remap.c):
  * dst is the plane's first row, o in its pixels; whole rows (o->x 0,
  * o->w the plane's width) in a small build. */
 struct fxd_rect;
@@ -105,7 +105,7 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
                     const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
                     const struct fxd_rect *o);
 
-/* fxd_remap()'s checks of a frame and a band (plan.c), in this order:
+/* fxd_remap()'s checks of a frame and a band (remap.c), in this order:
  * FXD_E_ARG (NULL, a map without a full plane), FXD_E_FORMAT (formats
  * differ, or the map lacks the chroma the format needs), FXD_E_SIZE,
  * FXD_E_ARG (bad band, a NULL plane), FXD_E_STRIDE. window: src is slice
@@ -192,7 +192,7 @@ typedef struct fxdi_kernel_set {
 #if !FXD_NO_SIMD && FXD_LITTLE_ENDIAN && (defined(__x86_64__) || defined(_M_X64))
 #define FXDI_HAVE_SSE2 1
 /* remap_avx2.c is compiled with -mavx2 (the Makefile's per-file flags);
- * dispatch.c binds it only where CPUID and XGETBV say AVX2 is usable. */
+ * plan.c binds it only where CPUID and XGETBV say AVX2 is usable. */
 #define FXDI_HAVE_AVX2 1
 #else
 #define FXDI_HAVE_SSE2 0

@@ -2,7 +2,7 @@
  * remap_ref.c - the scalar reference: all of the core's pixel arithmetic,
  * for every pixel layout. Every SIMD kernel (remap_sse2.c, remap_avx2.c,
  * remap_neon.c) reproduces these bytes to the bit; the dispatch
- * (dispatch.c) runs them on what a kernel leaves of a row, and on whole
+ * (plan.c) runs them on what a kernel leaves of a row, and on whole
  * rows where no kernel applies.
  *
  * Q formats (see remap.h): pixels Q8.0; per-axis weights Q0.F (0..2^F,

@@ -113,7 +113,7 @@ static int remap_plane(const cv::Mat &m1, const cv::Mat &m2, int nearest, const 
         return FXD_E_SIZE;
     cv::Mat s((int)sh, (int)sw, type, const_cast<uint8_t *>(src), src_stride);
     cv::Mat d((int)dh, (int)dw, type, dst, dst_stride);
-    cv::Scalar border(fill[0], nch > 1 ? fill[1] : 0, nch > 2 ? fill[2] : 0, 0);
+    cv::Scalar border(fill[0], nch > 1 ? fill[1] : 0, nch > 2 ? fill[2] : 0, nch > 3 ? fill[3] : 0);
     if (nearest)
         cv::remap(s, d, m1, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, border);
     else
@@ -132,9 +132,10 @@ extern "C" int bench_cv_remap(bench_cv *cv, int nearest, const fxd_const_image *
         switch (src->fmt) {
         case FXD_PIX_GRAY8:
         case FXD_PIX_RGB24:
+        case FXD_PIX_RGBA:
             return remap_plane(m1, cv->lin2, nearest, src->data[0], src->stride[0], src->width,
                                src->height, dst->data[0], dst->stride[0], dst->width,
-                               dst->height, src->fmt == FXD_PIX_GRAY8 ? 1 : 3, fill->v);
+                               dst->height, (int)fxd_pixfmt_plane_bpp(src->fmt, 0), fill->v);
         case FXD_PIX_NV12: {
             if (cv->lin1.empty() || cv->clin1.empty())
                 return FXD_E_FORMAT;
@@ -173,7 +174,8 @@ extern "C" size_t bench_cv_map_bytes(const bench_cv *cv, int nearest, fxd_pixfmt
     chroma = nearest ? mat_bytes(cv->cnn1) : mat_bytes(cv->clin1) + mat_bytes(cv->clin2);
     switch (fmt) {
     case FXD_PIX_GRAY8:
-    case FXD_PIX_RGB24: return luma;
+    case FXD_PIX_RGB24:
+    case FXD_PIX_RGBA: return luma;
     case FXD_PIX_NV12: return luma + chroma;
     default: return 0;
     }

@@ -120,7 +120,16 @@ static const setting settings[] = {
 #if BENCH_HAVE_MESH
     {FXD_PIX_NV12, BK_MESH, 8, 0},
 #endif
-    {FXD_PIX_RGB24, BK_COORD, 8, 1},
+    {FXD_PIX_RGB24, BK_COORD, 5, 1},   {FXD_PIX_RGB24, BK_COORD, 8, 1},
+    {FXD_PIX_RGB24, BK_WEIGHTS, 7, 1},
+#if BENCH_HAVE_MESH
+    {FXD_PIX_RGB24, BK_MESH, 8, 1},
+#endif
+    {FXD_PIX_RGBA, BK_COORD, 5, 1},    {FXD_PIX_RGBA, BK_COORD, 8, 1},
+    {FXD_PIX_RGBA, BK_WEIGHTS, 7, 1},
+#if BENCH_HAVE_MESH
+    {FXD_PIX_RGBA, BK_MESH, 8, 1},
+#endif
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
 
@@ -499,6 +508,11 @@ static int run_setting(const options *o, case_ctx *cc, const setting *s, rows *R
         fill_noise(src_buf, src_len, 777u);
     } else if (s->fmt == FXD_PIX_RGB24) {
         memcpy(src_buf, cc->rgb, src_len);
+    } else if (s->fmt == FXD_PIX_RGBA) { /* the scene, alpha a pattern */
+        for (i = 0; i < (size_t)bc->sw * bc->sh; i++) {
+            memcpy(src_buf + 4 * i, cc->rgb + 3 * i, 3);
+            src_buf[4 * i + 3] = (uint8_t)(96u + (i * 37u) % 64u);
+        }
     } else {
         memcpy(src_buf, cc->gray, (size_t)bc->sw * bc->sh);
         for (i = (size_t)bc->sw * bc->sh; i < src_len; i++)
@@ -1015,7 +1029,7 @@ static const char help_text[] =
     "  --only LIST         settings, e.g. gray8-coord-F8,nv12-weights-F7 (default: all:\n"
     "                      gray8 and nv12 coord F5 F8, weights F7 (and F5 for gray8),\n"
     "                      mesh F8 (default tolerance, when the library has mesh maps),\n"
-    "                      and rgb24-coord-F8 on case A)\n"
+    "                      and on case A rgb24 and rgba coord F5 F8, weights F7, mesh F8)\n"
     "  --impl LIST         kernels (scalar, sse2, avx2, neon: those the build and CPU\n"
     "                      have) and cv-linear, cv-nearest (default: all)\n"
     "  --kernel K          only kernel K's variants (as --impl K: scalar, sse2,\n"

@@ -9,7 +9,8 @@
  * and channel); its two 128-bit lanes are independent groups of pixels
  * (pshufb and the source windows work per lane). One channel: 8 pixels a
  * lane, 16 per step. Two: 4 pixels a lane (words U V U V ..), 8 per step.
- * Three and four: 2 pixels a lane (words R G B - / R G B A), 4 per step.
+ * Three and four: 2 pixels a lane (words R G B - / R G B A), two ymm and
+ * 8 pixels per step (c34_run).
  *
  * Per word: dx, dy = the sample's source coordinate minus its lane's base
  * corner (bx, by) << F, whose fraction bits are zero (so dx & (2^F - 1) is
@@ -175,17 +176,10 @@ FXDI_INLINE void store_2x8(uint8_t *d, __m256i r, __m256i order)
 }
 
 #define ORDER_NATURAL SET8x2(0, 2, 4, 6, 8, 10, 12, 14, -1, -1, -1, -1, -1, -1, -1, -1)
+/* two channels: each of a lane's four pixel words twice (dx0 dx0 dx1 dx1 ..) */
+#define C2_REP SET8x2(0, 1, 0, 1, 2, 3, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7)
 /* one channel, u16 entries: words in the pixel order 0 4 1 5 2 6 3 7 */
 #define ORDER_SPLIT SET8x2(0, 4, 8, 12, 2, 6, 10, 14, -1, -1, -1, -1, -1, -1, -1, -1)
-
-/* Three channels: two pixels R G B - a lane, twelve bytes. */
-FXDI_INLINE void store_rgb4(uint8_t *d, __m256i r)
-{
-    __m256i p = _mm256_shuffle_epi8(r, SET8x2(0, 2, 4, 8, 10, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1));
-    __m128i q = _mm_or_si128(_mm256_castsi256_si128(p), _mm_slli_si128(_mm256_extracti128_si256(p, 1), 6));
-    _mm_storel_epi64((__m128i *)(void *)d, q);
-    _mm_storeu_si32(d + 8, _mm_srli_si128(q, 8));
-}
 
 /* ---- Window fetch -------------------------------------------------------------- */
 
@@ -316,7 +310,8 @@ FXDI_INLINE void gather_c1(const uint8_t *src, size_t ss, __m256i oa, __m256i ob
 /*
  * Two channels: the 32-bit word at o holds p00 p01 (U V U V) exactly, and
  * at o + ss p10 p11: inside the plane. o: eight pixels (0..3 | 4..7).
- * Three and four: 64-bit gathers of four pixels (0 1 | 2 3). Four: at o
+ * Three and four: 64-bit gathers of the four pixels of o's dwords 0 1 |
+ * 4 5 (the words' lanes: pixels 0 1 | 2 3 of the four). Four: at o
  * and o + ss, exact. Three: at o (p00 p01 and two bytes of the next row,
  * which exists as y0 <= H - 2) and at o + ss - 2 (two bytes before p10).
  * The words come out as (c00 | c01 << 8) per channel, natural order.
@@ -525,27 +520,14 @@ FXDI_INLINE void c1_u24_16(const uint8_t *e, const uint8_t *src, size_t ss, cons
 
 /* ---- Two, three, four channels ----------------------------------------------------- */
 
-/*
- * A step of 2P pixels (P = 4 for two channels, 2 for three and four): X, Y
- * (32-bit, pixels in dwords 0..P-1 of each lane: lane 0 the first P), the
- * lanes' corners, and the words' dx, dy (each pixel's value repeated for
- * its channels).
- */
-FXDI_INLINE void cn_decode(const uint8_t *e, const unsigned u24, const unsigned nch, const unsigned F,
-                           size_t ss, __m256i *X, __m256i *Y, size_t *o0, size_t *o1, __m256i *dx,
-                           __m256i *dy)
+/* Eight u16 or u24 entries to X, Y in pixel order. */
+FXDI_INLINE void decode8(const uint8_t *e, const unsigned u24, __m256i *X, __m256i *Y)
 {
-    const unsigned P = nch == 2u ? 4u : 2u, es = u24 ? 6u : 4u;
-    const uint32_t all = u24 ? 0xFFFFFFu : 0xFFFFu, keep = all << F & all;
-    uint32_t bx0, by0, bx1, by1;
-    __m256i p;
     if (!u24) {
-        const __m256i v = nch == 2u ? LOADU(e)
-                                    : _mm256_set_m128i(_mm_loadl_epi64((const __m128i *)(const void *)(e + 8)),
-                                                       _mm_loadl_epi64((const __m128i *)(const void *)e));
+        const __m256i v = LOADU(e);
         *X = _mm256_and_si256(v, SET32(0xFFFF));
         *Y = _mm256_srli_epi32(v, 16);
-    } else if (nch == 2u) {
+    } else {
         /* lanes: pixels 0 1 2 3 (bytes 0..23) | 4 5 6 7 (24..47); lane 1's
          * second load at 32 (not 36) to end at byte 47 */
         const __m256i l0 = LOADU2(e + 24, e), l1 = LOADU2(e + 32, e + 12);
@@ -557,14 +539,22 @@ FXDI_INLINE void cn_decode(const uint8_t *e, const unsigned u24, const unsigned 
             _mm256_shuffle_epi8(l0, SET8x2(3, 4, 5, -1, 9, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1, -1)),
             _mm256_shuffle_epi8(l1, _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 3, 4, 5, -1, 9, 10, 11, -1,
                                                      -1, -1, -1, -1, -1, -1, -1, -1, 7, 8, 9, -1, 13, 14, 15, -1)));
-    } else {
-        /* pixels 0 1 (bytes 0..11) | 2 3 (12..23, loaded from 8) */
-        const __m256i l = LOADU2(e + 8, e);
-        *X = _mm256_shuffle_epi8(l, _mm256_setr_epi8(0, 1, 2, -1, 6, 7, 8, -1, -1, -1, -1, -1, -1, -1, -1, -1,
-                                                     4, 5, 6, -1, 10, 11, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1));
-        *Y = _mm256_shuffle_epi8(l, _mm256_setr_epi8(3, 4, 5, -1, 9, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1, -1,
-                                                     7, 8, 9, -1, 13, 14, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1));
     }
+}
+
+/*
+ * Two channels, a step of eight pixels: X, Y (32-bit, pixel order: lane 0
+ * the first four), the lanes' corners, and the words' dx, dy (each pixel's
+ * value repeated for its channels).
+ */
+FXDI_INLINE void c2_decode(const uint8_t *e, const unsigned u24, const unsigned F, size_t ss, __m256i *X,
+                           __m256i *Y, size_t *o0, size_t *o1, __m256i *dx, __m256i *dy)
+{
+    const unsigned P = 4u, es = u24 ? 6u : 4u;
+    const uint32_t all = u24 ? 0xFFFFFFu : 0xFFFFu, keep = all << F & all;
+    uint32_t bx0, by0, bx1, by1;
+    __m256i p;
+    decode8(e, u24, X, Y);
     if (u24) {
         corner_u24(e, e + (P - 1u) * es, keep, &bx0, &by0);
         corner_u24(e + P * es, e + (2u * P - 1u) * es, keep, &bx1, &by1);
@@ -576,49 +566,184 @@ FXDI_INLINE void cn_decode(const uint8_t *e, const unsigned u24, const unsigned 
         bx1 = c1 & 0xFFFFu;
         by1 = c1 >> 16;
     }
-    *o0 = (size_t)(by0 >> F) * ss + (size_t)(bx0 >> F) * nch;
-    *o1 = (size_t)(by1 >> F) * ss + (size_t)(bx1 >> F) * nch;
+    *o0 = (size_t)(by0 >> F) * ss + (size_t)(bx0 >> F) * 2u;
+    *o1 = (size_t)(by1 >> F) * ss + (size_t)(bx1 >> F) * 2u;
     /* (dx, dy) saturated to int16, dwords of pixels -> words of samples */
     p = _mm256_packs_epi32(
         _mm256_sub_epi32(*X, _mm256_set_m128i(_mm_set1_epi32((int)bx1), _mm_set1_epi32((int)bx0))),
         _mm256_sub_epi32(*Y, _mm256_set_m128i(_mm_set1_epi32((int)by1), _mm_set1_epi32((int)by0))));
     /* p per lane: words dx0 dx1 dx2 dx3 dy0 dy1 dy2 dy3 */
-    if (nch == 2u) {
-        *dx = _mm256_shuffle_epi8(p, SET8x2(0, 1, 0, 1, 2, 3, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7));
-        *dy = _mm256_shuffle_epi8(p, SET8x2(8, 9, 8, 9, 10, 11, 10, 11, 12, 13, 12, 13, 14, 15, 14, 15));
-    } else {
-        *dx = _mm256_shuffle_epi8(p, SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3));
-        *dy = _mm256_shuffle_epi8(p, SET8x2(8, 9, 8, 9, 8, 9, 8, 9, 10, 11, 10, 11, 10, 11, 10, 11));
-    }
+    *dx = _mm256_shuffle_epi8(p, C2_REP);
+    *dy = _mm256_shuffle_epi8(p, _mm256_add_epi8(C2_REP, _mm256_set1_epi8(8)));
 }
 
-FXDI_INLINE void cn_step(const uint8_t *e, const uint8_t *src, size_t ss, const win_lims *wl,
-                         uint8_t *d, __m256i fill, const unsigned u24, const unsigned nch,
-                         const unsigned F)
+FXDI_INLINE void c2_step(const uint8_t *e, const uint8_t *src, size_t ss, const win_lims *wl,
+                         uint8_t *d, __m256i fill, const unsigned u24, const unsigned F)
 {
     __m256i X, Y, dx, dy, tt, tb, r;
     size_t o0, o1;
-    cn_decode(e, u24, nch, F, ss, &X, &Y, &o0, &o1, &dx, &dy);
+    c2_decode(e, u24, F, ss, &X, &Y, &o0, &o1, &dx, &dy);
     src_prefetch(src, ss, wl, o0, o1);
-    if (win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, nch, 0, dx)) {
+    if (win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, 2, 0, dx)) {
         r = blend16(tt, tb, dx, dy, F);
     } else {
         const __m256i inv32 = _mm256_cmpeq_epi32(X, SET32(u24 ? 0xFFFFFFu : 0xFFFFu));
         /* the pixels' invalid masks and fraction bits, repeated per channel */
         const __m256i p = _mm256_packs_epi32(_mm256_and_si256(X, SET32(0x7FFF)), _mm256_and_si256(Y, SET32(0x7FFF)));
         const __m256i i16 = _mm256_packs_epi32(inv32, inv32);
-        const __m256i rep = nch == 2u ? SET8x2(0, 1, 0, 1, 2, 3, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7)
-                                      : SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
+        const __m256i rep = C2_REP;
         const __m256i inv = _mm256_shuffle_epi8(i16, rep);
-        gather_cn(src, ss, gather_offsets(X, Y, inv32, ss, nch, F), &tt, &tb, nch);
+        gather_cn(src, ss, gather_offsets(X, Y, inv32, ss, 2, F), &tt, &tb, 2);
         dx = _mm256_shuffle_epi8(p, rep);
         dy = _mm256_shuffle_epi8(p, _mm256_add_epi8(rep, _mm256_set1_epi8(8)));
         r = _mm256_blendv_epi8(blend16(tt, tb, dx, dy, F), fill, inv);
     }
-    if (nch == 3u)
-        store_rgb4(d, r);
-    else
-        store_2x8(d, r, ORDER_NATURAL);
+    store_2x8(d, r, ORDER_NATURAL);
+}
+
+/* ---- Three and four channels: eight pixels a step ------------------------------------
+ *
+ * X, Y: eight 32-bit positions (Q.F) in pixel order (lane 0 pixels 0..3,
+ * lane 1 4..7). They make two ymm of words, A (pixels 0 1 | 4 5) and B
+ * (2 3 | 6 7), both in-lane picks of X's lanes, so that packing A's and
+ * B's results gives the 32 bytes (RGBA) of the eight pixels in order. A
+ * lane of A or B is a pair of pixels; its corner is the smaller of the
+ * pair's positions, fraction bits cleared, computed for the four pairs at
+ * once in 32-bit lanes (no 16-bit wrap to guard against). When every
+ * pair's pixels lie within R of the corner in x (R as win_fetch's: 3 for
+ * three channels, 2 for four), within 1 in y, every entry is valid and
+ * every pair's three window rows lie inside the plane, both halves take
+ * three-row windows at once; otherwise each half goes through win_fetch
+ * (three or four rows) or the gathers, as the four-pixel code did. The
+ * results of F = 8 are kept 128 below (blend16_any raw) and the bytes take
+ * ^ 0x80 after a signed pack.
+ */
+FXDI_INLINE __m256i c34_rep(const int half)
+{
+    /* words of pixel P repeated four times, pixels 0 1 (A) or 2 3 (B) of a
+     * lane's four dx words */
+    return half ? SET8x2(4, 5, 4, 5, 4, 5, 4, 5, 6, 7, 6, 7, 6, 7, 6, 7)
+                : SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
+}
+
+/* 32 bytes of eight 4-byte pixels into d: RGBA as they are; three channels
+ * drop each fourth byte and store 24 bytes. */
+FXDI_INLINE void c34_store(uint8_t *d, __m256i p, const unsigned nch)
+{
+    if (nch == 4u) {
+        _mm256_storeu_si256((__m256i *)(void *)d, p);
+    } else {
+        p = _mm256_shuffle_epi8(p, SET8x2(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1));
+        p = _mm256_permutevar8x32_epi32(p, _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 7, 7));
+        _mm_storeu_si128((__m128i *)(void *)d, _mm256_castsi256_si128(p));
+        _mm_storel_epi64((__m128i *)(void *)(d + 16), _mm256_extracti128_si256(p, 1));
+    }
+}
+
+/* The results of A and B (F = 8: raw) to the bytes in pixel order. */
+FXDI_INLINE __m256i c34_pack(__m256i ra, __m256i rb, const unsigned F)
+{
+    return F == 8u ? _mm256_xor_si256(_mm256_packs_epi16(ra, rb), _mm256_set1_epi8((char)0x80))
+                   : _mm256_packus_epi16(ra, rb);
+}
+
+/* One half (A: half 0, B: 1) away from the fast path: windows of three or
+ * four rows, else gathers; invalid words get fillw (mesh: none are). */
+FXDI_INLINE __m256i c34_half(const uint8_t *src, size_t ss, const win_lims *wl, __m256i X, __m256i Y,
+                             __m256i o, __m256i dxy, __m256i inv16, __m256i inv32, __m256i fillw,
+                             const int half, const unsigned nch, const unsigned F, const int mesh)
+{
+    const __m256i rep = c34_rep(half), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
+    const __m256i inv = _mm256_shuffle_epi8(inv16, rep);
+    __m256i dx = _mm256_shuffle_epi8(dxy, rep), dy = _mm256_shuffle_epi8(dxy, rep8), tt, tb, r;
+    const size_t o0 = (uint32_t)_mm256_extract_epi32(o, half ? 2 : 0);
+    const size_t o1 = (uint32_t)_mm256_extract_epi32(o, half ? 6 : 4);
+    if (!win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, nch, !mesh, inv)) {
+        /* gather_cn reads the pixels of dwords 0 1 | 4 5 */
+        const __m256i og = gather_offsets(X, Y, inv32, ss, nch, F);
+        const __m256i f = _mm256_packs_epi32(_mm256_and_si256(X, SET32(0x7FFF)), _mm256_and_si256(Y, SET32(0x7FFF)));
+        gather_cn(src, ss, half ? _mm256_shuffle_epi32(og, 0xEE) : og, &tt, &tb, nch);
+        dx = _mm256_shuffle_epi8(f, rep);
+        dy = _mm256_shuffle_epi8(f, rep8);
+    }
+    r = blend16_any(tt, tb, dx, dy, F, 1);
+    return mesh ? r : _mm256_blendv_epi8(r, fillw, inv);
+}
+
+/* Eight pixels from X, Y into d; inv32: the invalid entries' dwords (mesh:
+ * none). fillb: the fill's bytes as eight 4-byte pixels; fillw: its words
+ * as the blend leaves them (F = 8: minus 128). */
+FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const uint8_t *src, size_t ss,
+                         const win_lims *wl, uint8_t *d, __m256i fillb, __m256i fillw, const unsigned nch,
+                         const unsigned F, const int mesh)
+{
+    const unsigned R = nch == 3u ? 3u : 2u;
+    const __m256i keep = SET32(0xFFFFFFu << F & 0xFFFFFFu);
+    const __m256i cx = _mm256_and_si256(_mm256_min_epu32(X, _mm256_shuffle_epi32(X, 0xB1)), keep);
+    const __m256i cy = _mm256_and_si256(_mm256_min_epu32(Y, _mm256_shuffle_epi32(Y, 0xB1)), keep);
+    const __m256i rx = _mm256_sub_epi32(X, cx), ry = _mm256_sub_epi32(Y, cy);
+    /* the pairs' window offsets (dwords 0 2 4 6; an invalid pair's is
+     * garbage, never used) */
+    const __m256i o = gather_offsets(cx, cy, _mm256_setzero_si256(), ss, nch, F);
+    /* words rx0..rx3 ry0..ry3 | rx4..rx7 ry4..ry7, saturated */
+    const __m256i dxy = _mm256_packs_epi32(rx, ry);
+    __m256i bad = _mm256_or_si256(_mm256_cmpgt_epi32(rx, SET32(((R + 1u) << F) - 1u)),
+                                  _mm256_cmpgt_epi32(ry, SET32((2u << F) - 1u)));
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(o, SET32((uint32_t)wl->lim3 - 1u)));
+    if (!mesh)
+        bad = _mm256_or_si256(bad, inv32);
+    src_prefetch(src, ss, wl, (uint32_t)_mm256_cvtsi256_si32(o), (uint32_t)_mm256_extract_epi32(o, 6));
+    if (__builtin_expect(_mm256_testz_si256(bad, bad), 1)) {
+        const __m256i ra = c34_rep(0), rb = c34_rep(1), e8 = _mm256_set1_epi8(8);
+        const size_t a0 = (uint32_t)_mm256_cvtsi256_si32(o), a1 = (uint32_t)_mm256_extract_epi32(o, 4);
+        const size_t b0 = (uint32_t)_mm256_extract_epi32(o, 2), b1 = (uint32_t)_mm256_extract_epi32(o, 6);
+        const __m256i dxa = _mm256_shuffle_epi8(dxy, ra), dya = _mm256_shuffle_epi8(dxy, _mm256_add_epi8(ra, e8));
+        const __m256i dxb = _mm256_shuffle_epi8(dxy, rb), dyb = _mm256_shuffle_epi8(dxy, _mm256_add_epi8(rb, e8));
+        __m256i tta, tba, ttb, tbb;
+        win_load(src, ss, a0, a1, dxa, dya, &tta, &tba, F, nch, 0);
+        win_load(src, ss, b0, b1, dxb, dyb, &ttb, &tbb, F, nch, 0);
+        c34_store(d, c34_pack(blend16_any(tta, tba, dxa, dya, F, 1), blend16_any(ttb, tbb, dxb, dyb, F, 1), F),
+                  nch);
+    } else {
+        const __m256i inv16 = _mm256_packs_epi32(inv32, inv32);
+        if (!mesh && _mm256_movemask_epi8(inv32) == -1) {
+            c34_store(d, fillb, nch);
+            return;
+        }
+        c34_store(d,
+                  c34_pack(c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, 0, nch, F, mesh),
+                           c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, 1, nch, F, mesh), F),
+                  nch);
+    }
+}
+
+/* The fill as c34_run takes it. */
+FXDI_INLINE void c34_fill(const uint8_t *fv, const unsigned nch, const unsigned F, __m256i *fb, __m256i *fw)
+{
+    const uint32_t a = nch == 4u ? fv[3] : 0u;
+    const int k = F == 8u ? 128 : 0;
+    *fb = SET32((uint32_t)fv[0] | (uint32_t)fv[1] << 8 | (uint32_t)fv[2] << 16 | a << 24);
+    *fw = _mm256_set1_epi64x((long long)((uint64_t)(uint16_t)(fv[0] - k) | (uint64_t)(uint16_t)(fv[1] - k) << 16 |
+                                         (uint64_t)(uint16_t)(fv[2] - k) << 32 |
+                                         (uint64_t)(uint16_t)((int)a - k) << 48));
+}
+
+FXDI_INLINE void c34_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,
+                          uint32_t sh, uint8_t *d, const uint8_t *fillv, const unsigned u24,
+                          const unsigned nch, const unsigned F)
+{
+    const win_lims wl = win_limits(ss, sw, sh, nch);
+    const unsigned es = u24 ? 6u : 4u;
+    const __m256i all = SET32(u24 ? 0xFFFFFFu : 0xFFFFu);
+    __m256i fb, fw;
+    uint32_t i;
+    c34_fill(fillv, nch, F, &fb, &fw);
+    for (i = 0; i < n; i += 8, e += 8 * es, d += 8 * nch) {
+        __m256i X, Y;
+        _mm_prefetch((const char *)(e + PF_DIST), PF_HINT);
+        decode8(e, u24, &X, &Y);
+        c34_run(X, Y, _mm256_cmpeq_epi32(X, all), src, ss, &wl, d, fb, fw, nch, F, 0);
+    }
 }
 
 /* ---- Row loops and kernels ------------------------------------------------------------ */
@@ -640,22 +765,17 @@ FXDI_INLINE void c1_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_
     }
 }
 
-FXDI_INLINE void cn_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,
+FXDI_INLINE void c2_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,
                          uint32_t sh, uint8_t *d, const uint8_t *fillv, const unsigned u24,
-                         const unsigned nch, const unsigned F)
+                         const unsigned F)
 {
-    const win_lims wl = win_limits(ss, sw, sh, nch);
-    const unsigned step = nch == 2u ? 8u : 4u, es = u24 ? 6u : 4u;
-    /* the fill value per word: channels in order (three: R G B, then G B R ..
-     * would be wrong; the fourth word of a pixel is dropped) */
-    const __m256i fill = nch == 2u ? SET32((uint32_t)fillv[0] | (uint32_t)fillv[1] << 16)
-                         : _mm256_set1_epi64x((long long)((uint64_t)fillv[0] | (uint64_t)fillv[1] << 16 |
-                                                          (uint64_t)fillv[2] << 32 |
-                                                          (uint64_t)(nch == 4u ? fillv[3] : 0u) << 48));
+    const win_lims wl = win_limits(ss, sw, sh, 2);
+    const unsigned es = u24 ? 6u : 4u;
+    const __m256i fill = SET32((uint32_t)fillv[0] | (uint32_t)fillv[1] << 16);
     uint32_t i;
-    for (i = 0; i < n; i += step, e += step * es, d += step * nch) {
+    for (i = 0; i < n; i += 8, e += 8 * es, d += 16) {
         _mm_prefetch((const char *)(e + PF_DIST), PF_HINT);
-        cn_step(e, src, ss, &wl, d, fill, u24, nch, F);
+        c2_step(e, src, ss, &wl, d, fill, u24, F);
     }
 }
 
@@ -682,23 +802,31 @@ FXDI_INLINE void cn_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_
         DISPATCH_F(C1_LOOP(u24, 5), C1_LOOP(u24, 6), C1_LOOP(u24, 7), C1_LOOP(u24, 8))  \
     }
 
-#define CN_KERNEL(name, u24, nch)                                                       \
+#define C2_KERNEL(name, u24)                                                            \
     FXDI_ROW_KERNEL(name)                                                               \
     {                                                                                   \
-        DISPATCH_F(cn_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 5),                \
-                   cn_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 6),                \
-                   cn_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 7),                \
-                   cn_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 8))                \
+        DISPATCH_F(c2_loop(e, n, src, ss, sw, sh, d, fill, u24, 5),                     \
+                   c2_loop(e, n, src, ss, sw, sh, d, fill, u24, 6),                     \
+                   c2_loop(e, n, src, ss, sw, sh, d, fill, u24, 7),                     \
+                   c2_loop(e, n, src, ss, sw, sh, d, fill, u24, 8))                     \
+    }
+#define C34_KERNEL(name, u24, nch)                                                      \
+    FXDI_ROW_KERNEL(name)                                                               \
+    {                                                                                   \
+        DISPATCH_F(c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 5),               \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 6),               \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 7),               \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 8))               \
     }
 
 C1_KERNEL(fxdi_remap_row_coord_u16_c1_avx2, 0)
 C1_KERNEL(fxdi_remap_row_coord_u24_c1_avx2, 1)
-CN_KERNEL(fxdi_remap_row_coord_u16_c2_avx2, 0, 2)
-CN_KERNEL(fxdi_remap_row_coord_u24_c2_avx2, 1, 2)
-CN_KERNEL(fxdi_remap_row_coord_u16_c3_avx2, 0, 3)
-CN_KERNEL(fxdi_remap_row_coord_u24_c3_avx2, 1, 3)
-CN_KERNEL(fxdi_remap_row_coord_u16_c4_avx2, 0, 4)
-CN_KERNEL(fxdi_remap_row_coord_u24_c4_avx2, 1, 4)
+C2_KERNEL(fxdi_remap_row_coord_u16_c2_avx2, 0)
+C2_KERNEL(fxdi_remap_row_coord_u24_c2_avx2, 1)
+C34_KERNEL(fxdi_remap_row_coord_u16_c3_avx2, 0, 3)
+C34_KERNEL(fxdi_remap_row_coord_u24_c3_avx2, 1, 3)
+C34_KERNEL(fxdi_remap_row_coord_u16_c4_avx2, 0, 4)
+C34_KERNEL(fxdi_remap_row_coord_u24_c4_avx2, 1, 4)
 
 /* The stored weights run the SSE2 kernels: AVX2 adds nothing to their
  * scalar fetch (12 bytes of map per pixel; the gathers are slower). */
@@ -710,7 +838,7 @@ const fxdi_kernel_set fxdi_kernels_avx2 = {
       fxdi_remap_row_coord_u24_c3_avx2, fxdi_remap_row_coord_u24_c4_avx2},
      {fxdi_remap_row_weights_c1_sse2, fxdi_remap_row_weights_c2_sse2,
       fxdi_remap_row_weights_c3_sse2, fxdi_remap_row_weights_c4_sse2}},
-    {{16, 8, 4, 4}, {16, 8, 4, 4}, {8, 4, 2, 2}},
+    {{16, 8, 8, 8}, {16, 8, 8, 8}, {8, 4, 2, 2}},
 };
 
 
@@ -958,8 +1086,7 @@ FXDI_INLINE void plan_sample(const mesh_plan *pl, uint32_t j, const uint8_t *src
     }
 }
 
-/* 2P pixels of nch channels (P = 4 for two, 2 for three and four) from X,
- * Y: pixels in dwords 0..P-1 of each lane (lane 0 the first P).
+/* Eight pixels of two channels from X, Y (pixel order).
  * mesh_cn_prep: corners, their offsets, the words' relative coordinates;
  * mesh_cn_run: windows, else gathers. */
 typedef struct cn_block {
@@ -967,24 +1094,17 @@ typedef struct cn_block {
     size_t o0, o1;
 } cn_block;
 
-FXDI_INLINE __m256i mesh_cn_rep(const unsigned nch)
-{
-    return nch == 2u ? SET8x2(0, 1, 0, 1, 2, 3, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7)
-                     : SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
-}
-
-FXDI_INLINE void mesh_cn_prep(cn_block *k, size_t ss, const unsigned nch, const unsigned F)
+FXDI_INLINE void mesh_cn_prep(cn_block *k, size_t ss, const unsigned F)
 {
     const uint32_t keep = 0xFFFFFFu << F & 0xFFFFFFu;
-    /* dword P-1 of each lane: the shuffle's immediate must be a constant */
-    const __m256i lx = nch == 2u ? _mm256_shuffle_epi32(k->X, 0xFF) : _mm256_shuffle_epi32(k->X, 0x55);
-    const __m256i ly = nch == 2u ? _mm256_shuffle_epi32(k->Y, 0xFF) : _mm256_shuffle_epi32(k->Y, 0x55);
-    const __m256i rep = mesh_cn_rep(nch);
+    /* each lane's last pixel */
+    const __m256i lx = _mm256_shuffle_epi32(k->X, 0xFF), ly = _mm256_shuffle_epi32(k->Y, 0xFF);
+    const __m256i rep = C2_REP;
     const __m256i cbx = _mm256_and_si256(
         _mm256_min_epu32(_mm256_shuffle_epi32(k->X, 0x00), lx), SET32(keep));
     const __m256i cby = _mm256_and_si256(
         _mm256_min_epu32(_mm256_shuffle_epi32(k->Y, 0x00), ly), SET32(keep));
-    const __m256i o = gather_offsets(cbx, cby, _mm256_setzero_si256(), ss, nch, F);
+    const __m256i o = gather_offsets(cbx, cby, _mm256_setzero_si256(), ss, 2, F);
     /* (dx, dy) saturated to int16, words dx0..dx3 dy0..dy3 a lane, then
      * each pixel's repeated for its channels */
     const __m256i p = _mm256_packs_epi32(_mm256_sub_epi32(k->X, cbx), _mm256_sub_epi32(k->Y, cby));
@@ -995,59 +1115,65 @@ FXDI_INLINE void mesh_cn_prep(cn_block *k, size_t ss, const unsigned nch, const 
 }
 
 FXDI_INLINE void mesh_cn_run(const cn_block *k, const uint8_t *src, size_t ss, const win_lims *wl, uint8_t *d,
-                             const unsigned nch, const unsigned F)
+                             const unsigned F)
 {
-    __m256i tt, tb, r, dx = k->dx, dy = k->dy;
-    if (!win_fetch(src, ss, wl, k->o0, k->o1, dx, dy, &tt, &tb, F, nch, 0, dx)) {
-        const __m256i rep = mesh_cn_rep(nch);
+    __m256i tt, tb, dx = k->dx, dy = k->dy;
+    if (!win_fetch(src, ss, wl, k->o0, k->o1, dx, dy, &tt, &tb, F, 2, 0, dx)) {
         const __m256i f = _mm256_packs_epi32(_mm256_and_si256(k->X, SET32(0x7FFF)),
                                              _mm256_and_si256(k->Y, SET32(0x7FFF)));
-        gather_cn(src, ss, gather_offsets(k->X, k->Y, _mm256_setzero_si256(), ss, nch, F), &tt, &tb, nch);
-        dx = _mm256_shuffle_epi8(f, rep);
-        dy = _mm256_shuffle_epi8(f, _mm256_add_epi8(rep, _mm256_set1_epi8(8)));
+        gather_cn(src, ss, gather_offsets(k->X, k->Y, _mm256_setzero_si256(), ss, 2, F), &tt, &tb, 2);
+        dx = _mm256_shuffle_epi8(f, C2_REP);
+        dy = _mm256_shuffle_epi8(f, _mm256_add_epi8(C2_REP, _mm256_set1_epi8(8)));
     }
-    r = blend16(tt, tb, dx, dy, F);
-    if (nch == 3u)
-        store_rgb4(d, r);
-    else
-        store_2x8(d, r, ORDER_NATURAL);
+    store_2x8(d, blend16(tt, tb, dx, dy, F), ORDER_NATURAL);
 }
 
-/* The positions of the step at x and their corners. */
-FXDI_INLINE void mesh_cn_gen(const fxdi_mesh_cols *c, uint32_t x, const mesh_lanes *l, __m256i kl, __m128i h,
-                             __m256i xmax, __m256i ymax, size_t ss, cn_block *k, const unsigned nch,
-                             const unsigned F, const int bc)
+/* The positions of the eight pixels at x (lanes kl: 0..7). */
+FXDI_INLINE void mesh_xy(const fxdi_mesh_cols *c, uint32_t x, const mesh_lanes *l, __m256i kl, __m128i h,
+                         __m256i xmax, __m256i ymax, __m256i *X, __m256i *Y, const int bc)
 {
     const uint32_t i = (x >> c->s) - c->i0, a = x & ((1u << c->s) - 1u);
     if (bc) {
-        k->X = mesh_pos_bc(c->bx, c->dx, i, a, kl, h, xmax, NULL);
-        k->Y = mesh_pos_bc(c->by, c->dy, i, a, kl, h, ymax, NULL);
+        *X = mesh_pos_bc(c->bx, c->dx, i, a, kl, h, xmax, NULL);
+        *Y = mesh_pos_bc(c->by, c->dy, i, a, kl, h, ymax, NULL);
     } else {
         const __m256i a0 = SET32(a);
-        k->X = mesh_pos(c->bx, c->dx, i, a0, l, h, xmax);
-        k->Y = mesh_pos(c->by, c->dy, i, a0, l, h, ymax);
+        *X = mesh_pos(c->bx, c->dx, i, a0, l, h, xmax);
+        *Y = mesh_pos(c->by, c->dy, i, a0, l, h, ymax);
     }
-    mesh_cn_prep(k, ss, nch, F);
 }
 
-/* One step at a time, as mesh_c1_loop. */
+/* The same and their corners (two channels). */
+FXDI_INLINE void mesh_cn_gen(const fxdi_mesh_cols *c, uint32_t x, const mesh_lanes *l, __m256i kl, __m128i h,
+                             __m256i xmax, __m256i ymax, size_t ss, cn_block *k, const unsigned F, const int bc)
+{
+    mesh_xy(c, x, l, kl, h, xmax, ymax, &k->X, &k->Y, bc);
+    mesh_cn_prep(k, ss, F);
+}
+
+/* Eight pixels a step, as mesh_c1_loop: two channels through mesh_cn_run,
+ * three and four through c34_run. */
 FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, const uint8_t *src,
                               size_t ss, uint32_t sw, uint32_t sh, uint8_t *d, const unsigned nch,
                               const unsigned F, const int bc)
 {
     const win_lims wl = win_limits(ss, sw, sh, nch);
-    const unsigned step = nch == 2u ? 8u : 4u;
-    const __m256i kl = nch == 2u ? _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)
-                                 : _mm256_setr_epi32(0, 1, 1, 1, 2, 3, 3, 3);
+    const __m256i kl = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), z = _mm256_setzero_si256();
     const mesh_lanes l = mesh_lanes_of(kl, c->s);
     const __m128i h = _mm_cvtsi32_si128((int)c->h);
     const __m256i xmax = SET32(c->xmax), ymax = SET32(c->ymax);
     const uint32_t end = x + n;
-    cn_block k;
-    for (; x < end; x += step, d += step * nch) {
-        mesh_cn_gen(c, x, &l, kl, h, xmax, ymax, ss, &k, nch, F, bc);
-        src_prefetch(src, ss, &wl, k.o0, k.o1);
-        mesh_cn_run(&k, src, ss, &wl, d, nch, F);
+    for (; x < end; x += 8, d += 8 * nch) {
+        if (nch == 2u) {
+            cn_block k;
+            mesh_cn_gen(c, x, &l, kl, h, xmax, ymax, ss, &k, F, bc);
+            src_prefetch(src, ss, &wl, k.o0, k.o1);
+            mesh_cn_run(&k, src, ss, &wl, d, F);
+        } else {
+            __m256i X, Y;
+            mesh_xy(c, x, &l, kl, h, xmax, ymax, &X, &Y, bc);
+            c34_run(X, Y, z, src, ss, &wl, d, z, z, nch, F, 1);
+        }
     }
 }
 
@@ -1061,7 +1187,7 @@ FXDI_INLINE void mesh_plan_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n,
     /* one_cell: h = min(2s, 15 - F) is 8 (7 for F = 8) with s = 4, 6 with s = 3 */
     const int H = nch == 1u ? (F <= 7u ? 8 : 7) : 6;
     const win_lims wl = win_limits(ss, sw, sh, nch);
-    const __m256i rep = mesh_cn_rep(2), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
+    const __m256i rep = C2_REP, rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
     const __m128i hv = _mm_cvtsi32_si128((int)c->h);
     const uint32_t steps = n >> sb;
     mesh_plan pl;
@@ -1092,8 +1218,8 @@ FXDI_INLINE void mesh_plan_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n,
             const __m256i kl = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
             const mesh_lanes l = mesh_lanes_of(kl, c->s);
             cn_block kb;
-            mesh_cn_gen(c, x, &l, kl, hv, SET32(c->xmax), SET32(c->ymax), ss, &kb, 2, F, 1);
-            mesh_cn_run(&kb, src, ss, &wl, d, 2, F);
+            mesh_cn_gen(c, x, &l, kl, hv, SET32(c->xmax), SET32(c->ymax), ss, &kb, F, 1);
+            mesh_cn_run(&kb, src, ss, &wl, d, F);
         }
     }
 #undef PLAN_SHIFT
@@ -1146,11 +1272,11 @@ static FXDI_MESH_KERNEL(mesh_c2_avx2)
 }
 static FXDI_MESH_KERNEL(mesh_c3_avx2)
 {
-    MESH_DISPATCH(MESH_C3, 2u)
+    MESH_DISPATCH(MESH_C3, 3u)
 }
 static FXDI_MESH_KERNEL(mesh_c4_avx2)
 {
-    MESH_DISPATCH(MESH_C4, 2u)
+    MESH_DISPATCH(MESH_C4, 3u)
 }
 
 /* Eight vertices' U = V + O of both axes: S16 sign-extended from the
@@ -1240,7 +1366,7 @@ static void mesh_cols_avx2(const uint8_t *top, const uint8_t *bot, uint32_t nc,
 
 const fxdi_mesh_set fxdi_mesh_avx2 = {
     {mesh_c1_avx2, mesh_c2_avx2, mesh_c3_avx2, mesh_c4_avx2},
-    {16, 8, 4, 4},
+    {16, 8, 8, 8},
     mesh_cols_avx2,
 };
 #undef MESH_C1

@@ -617,13 +617,52 @@ FXDI_INLINE void c2_step(const uint8_t *e, const uint8_t *src, size_t ss, const 
  * (three or four rows) or the gathers, as the four-pixel code did. The
  * results of F = 8 are kept 128 below (blend16_any raw) and the bytes take
  * ^ 0x80 after a signed pack.
+ *
+ * F = 0 is the stored weights: X, Y are whole pixels (the fetch code works
+ * unchanged with no fraction bits), and the arithmetic is c34_weights'.
  */
+typedef struct c34_wts {
+    __m256i wt, wb; /* per pixel, pixel order: w00 | w01 << 16, w10 | w11 << 16 (Q0.n) */
+    __m256i rnd;    /* 2^(n-1) */
+    __m128i nb;     /* n */
+} c34_wts;
+
 FXDI_INLINE __m256i c34_rep(const int half)
 {
     /* words of pixel P repeated four times, pixels 0 1 (A) or 2 3 (B) of a
      * lane's four dx words */
     return half ? SET8x2(4, 5, 4, 5, 4, 5, 4, 5, 6, 7, 6, 7, 6, 7, 6, 7)
                 : SET8x2(0, 1, 0, 1, 0, 1, 0, 1, 2, 3, 2, 3, 2, 3, 2, 3);
+}
+
+/*
+ * Stored weights, one half: the bytes (c00, c01) of a lane's eight words
+ * widened to 16-bit pairs, four words (one pixel) at a time, times that
+ * pixel's weight pairs (pmaddwd: Q8.n, < 2^22), + 2^(n-1) >> n. The pixel
+ * of a lane's first four words is dword 0 (A) or 2 (B) of that lane of the
+ * weights, its second's dword 1 or 3.
+ */
+FXDI_INLINE __m256i c34_weights(__m256i tt, __m256i tb, const c34_wts *w, const int half)
+{
+    const __m256i z = _mm256_setzero_si256();
+    const __m256i t0 = half ? _mm256_shuffle_epi32(w->wt, 0xAA) : _mm256_shuffle_epi32(w->wt, 0x00);
+    const __m256i t1 = half ? _mm256_shuffle_epi32(w->wt, 0xFF) : _mm256_shuffle_epi32(w->wt, 0x55);
+    const __m256i b0 = half ? _mm256_shuffle_epi32(w->wb, 0xAA) : _mm256_shuffle_epi32(w->wb, 0x00);
+    const __m256i b1 = half ? _mm256_shuffle_epi32(w->wb, 0xFF) : _mm256_shuffle_epi32(w->wb, 0x55);
+    __m256i lo = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpacklo_epi8(tt, z), t0),
+                                  _mm256_madd_epi16(_mm256_unpacklo_epi8(tb, z), b0));
+    __m256i hi = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpackhi_epi8(tt, z), t1),
+                                  _mm256_madd_epi16(_mm256_unpackhi_epi8(tb, z), b1));
+    lo = _mm256_srl_epi32(_mm256_add_epi32(lo, w->rnd), w->nb);
+    hi = _mm256_srl_epi32(_mm256_add_epi32(hi, w->rnd), w->nb);
+    return _mm256_packs_epi32(lo, hi);
+}
+
+/* A half's results (F = 8: raw). */
+FXDI_INLINE __m256i c34_blend(__m256i tt, __m256i tb, __m256i dx, __m256i dy, const c34_wts *w,
+                              const int half, const unsigned F)
+{
+    return F == 0u ? c34_weights(tt, tb, w, half) : blend16_any(tt, tb, dx, dy, F, 1);
 }
 
 /* 32 bytes of eight 4-byte pixels into d: RGBA as they are; three channels
@@ -651,7 +690,8 @@ FXDI_INLINE __m256i c34_pack(__m256i ra, __m256i rb, const unsigned F)
  * four rows, else gathers; invalid words get fillw (mesh: none are). */
 FXDI_INLINE __m256i c34_half(const uint8_t *src, size_t ss, const win_lims *wl, __m256i X, __m256i Y,
                              __m256i o, __m256i dxy, __m256i inv16, __m256i inv32, __m256i fillw,
-                             const int half, const unsigned nch, const unsigned F, const int mesh)
+                             const c34_wts *w, const int half, const unsigned nch, const unsigned F,
+                             const int mesh)
 {
     const __m256i rep = c34_rep(half), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
     const __m256i inv = _mm256_shuffle_epi8(inv16, rep);
@@ -666,16 +706,16 @@ FXDI_INLINE __m256i c34_half(const uint8_t *src, size_t ss, const win_lims *wl, 
         dx = _mm256_shuffle_epi8(f, rep);
         dy = _mm256_shuffle_epi8(f, rep8);
     }
-    r = blend16_any(tt, tb, dx, dy, F, 1);
+    r = c34_blend(tt, tb, dx, dy, w, half, F);
     return mesh ? r : _mm256_blendv_epi8(r, fillw, inv);
 }
 
 /* Eight pixels from X, Y into d; inv32: the invalid entries' dwords (mesh:
  * none). fillb: the fill's bytes as eight 4-byte pixels; fillw: its words
- * as the blend leaves them (F = 8: minus 128). */
-FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const uint8_t *src, size_t ss,
-                         const win_lims *wl, uint8_t *d, __m256i fillb, __m256i fillw, const unsigned nch,
-                         const unsigned F, const int mesh)
+ * as the blend leaves them (F = 8: minus 128); w: the weights (F = 0). */
+FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const c34_wts *w, const uint8_t *src,
+                         size_t ss, const win_lims *wl, uint8_t *d, __m256i fillb, __m256i fillw,
+                         const unsigned nch, const unsigned F, const int mesh)
 {
     const unsigned R = nch == 3u ? 3u : 2u;
     const __m256i keep = SET32(0xFFFFFFu << F & 0xFFFFFFu);
@@ -702,7 +742,7 @@ FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const uint8_t *src
         __m256i tta, tba, ttb, tbb;
         win_load(src, ss, a0, a1, dxa, dya, &tta, &tba, F, nch, 0);
         win_load(src, ss, b0, b1, dxb, dyb, &ttb, &tbb, F, nch, 0);
-        c34_store(d, c34_pack(blend16_any(tta, tba, dxa, dya, F, 1), blend16_any(ttb, tbb, dxb, dyb, F, 1), F),
+        c34_store(d, c34_pack(c34_blend(tta, tba, dxa, dya, w, 0, F), c34_blend(ttb, tbb, dxb, dyb, w, 1, F), F),
                   nch);
     } else {
         const __m256i inv16 = _mm256_packs_epi32(inv32, inv32);
@@ -711,8 +751,8 @@ FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const uint8_t *src
             return;
         }
         c34_store(d,
-                  c34_pack(c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, 0, nch, F, mesh),
-                           c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, 1, nch, F, mesh), F),
+                  c34_pack(c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, w, 0, nch, F, mesh),
+                           c34_half(src, ss, wl, X, Y, o, dxy, inv16, inv32, fillw, w, 1, nch, F, mesh), F),
                   nch);
     }
 }
@@ -728,21 +768,49 @@ FXDI_INLINE void c34_fill(const uint8_t *fv, const unsigned nch, const unsigned 
                                          (uint64_t)(uint16_t)((int)a - k) << 48));
 }
 
+/* Eight stored-weights entries (96 bytes, three loads): field f of entry j
+ * is dword 3j + f, in load (3j + f) / 8 at (3j + f) mod 8; the slots mod 8
+ * of one field are distinct, so two blends gather each field and vpermd
+ * puts it in pixel order. */
+FXDI_INLINE void wts_decode8(const uint8_t *e, __m256i *X, __m256i *Y, c34_wts *w)
+{
+    const __m256i l0 = LOADU(e), l1 = LOADU(e + 32), l2 = LOADU(e + 64);
+    const __m256i xy = _mm256_permutevar8x32_epi32(
+        _mm256_blend_epi32(_mm256_blend_epi32(l0, l1, 0x92), l2, 0x24), _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    w->wt = _mm256_permutevar8x32_epi32(_mm256_blend_epi32(_mm256_blend_epi32(l0, l1, 0x24), l2, 0x49),
+                                        _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+    w->wb = _mm256_permutevar8x32_epi32(_mm256_blend_epi32(_mm256_blend_epi32(l0, l1, 0x49), l2, 0x92),
+                                        _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+    *X = _mm256_and_si256(xy, SET32(0xFFFF));
+    *Y = _mm256_srli_epi32(xy, 16);
+}
+
+/* A row: u16 or u24 coordinates at F, or stored weights (kind 2, F = 0,
+ * nb their bits). */
 FXDI_INLINE void c34_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_t ss, uint32_t sw,
-                          uint32_t sh, uint8_t *d, const uint8_t *fillv, const unsigned u24,
-                          const unsigned nch, const unsigned F)
+                          uint32_t sh, uint8_t *d, const uint8_t *fillv, const unsigned kind,
+                          const unsigned nch, const unsigned F, unsigned nb)
 {
     const win_lims wl = win_limits(ss, sw, sh, nch);
-    const unsigned es = u24 ? 6u : 4u;
-    const __m256i all = SET32(u24 ? 0xFFFFFFu : 0xFFFFu);
+    const unsigned es = kind == 0u ? 4u : kind == 1u ? 6u : 12u;
+    const __m256i all = SET32(kind == 1u ? 0xFFFFFFu : 0xFFFFu);
     __m256i fb, fw;
+    c34_wts w;
     uint32_t i;
     c34_fill(fillv, nch, F, &fb, &fw);
+    w.wt = w.wb = _mm256_setzero_si256();
+    w.rnd = SET32(kind == 2u ? 1u << (nb - 1u) : 0u);
+    w.nb = _mm_cvtsi32_si128((int)nb);
     for (i = 0; i < n; i += 8, e += 8 * es, d += 8 * nch) {
         __m256i X, Y;
         _mm_prefetch((const char *)(e + PF_DIST), PF_HINT);
-        decode8(e, u24, &X, &Y);
-        c34_run(X, Y, _mm256_cmpeq_epi32(X, all), src, ss, &wl, d, fb, fw, nch, F, 0);
+        if (kind == 2u) {
+            _mm_prefetch((const char *)(e + PF_DIST + 64), PF_HINT);
+            wts_decode8(e, &X, &Y, &w);
+        } else {
+            decode8(e, kind, &X, &Y);
+        }
+        c34_run(X, Y, _mm256_cmpeq_epi32(X, all), &w, src, ss, &wl, d, fb, fw, nch, F, 0);
     }
 }
 
@@ -813,10 +881,15 @@ FXDI_INLINE void c2_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size_
 #define C34_KERNEL(name, u24, nch)                                                      \
     FXDI_ROW_KERNEL(name)                                                               \
     {                                                                                   \
-        DISPATCH_F(c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 5),               \
-                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 6),               \
-                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 7),               \
-                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 8))               \
+        DISPATCH_F(c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 5, 0),            \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 6, 0),            \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 7, 0),            \
+                   c34_loop(e, n, src, ss, sw, sh, d, fill, u24, nch, 8, 0))            \
+    }
+#define C34_WEIGHTS_KERNEL(name, nch)                                                   \
+    FXDI_ROW_KERNEL(name)                                                               \
+    {                                                                                   \
+        c34_loop(e, n, src, ss, sw, sh, d, fill, 2, nch, 0, bits);                      \
     }
 
 C1_KERNEL(fxdi_remap_row_coord_u16_c1_avx2, 0)
@@ -827,9 +900,12 @@ C34_KERNEL(fxdi_remap_row_coord_u16_c3_avx2, 0, 3)
 C34_KERNEL(fxdi_remap_row_coord_u24_c3_avx2, 1, 3)
 C34_KERNEL(fxdi_remap_row_coord_u16_c4_avx2, 0, 4)
 C34_KERNEL(fxdi_remap_row_coord_u24_c4_avx2, 1, 4)
+C34_WEIGHTS_KERNEL(fxdi_remap_row_weights_c3_avx2, 3)
+C34_WEIGHTS_KERNEL(fxdi_remap_row_weights_c4_avx2, 4)
 
-/* The stored weights run the SSE2 kernels: AVX2 adds nothing to their
- * scalar fetch (12 bytes of map per pixel; the gathers are slower). */
+/* The stored weights of one and two channels run the SSE2 kernels: AVX2
+ * adds nothing to their scalar fetch (12 bytes of map per pixel; the
+ * gathers are slower). Three and four share c34_run's windows. */
 const fxdi_kernel_set fxdi_kernels_avx2 = {
     "avx2",
     {{fxdi_remap_row_coord_u16_c1_avx2, fxdi_remap_row_coord_u16_c2_avx2,
@@ -837,8 +913,8 @@ const fxdi_kernel_set fxdi_kernels_avx2 = {
      {fxdi_remap_row_coord_u24_c1_avx2, fxdi_remap_row_coord_u24_c2_avx2,
       fxdi_remap_row_coord_u24_c3_avx2, fxdi_remap_row_coord_u24_c4_avx2},
      {fxdi_remap_row_weights_c1_sse2, fxdi_remap_row_weights_c2_sse2,
-      fxdi_remap_row_weights_c3_sse2, fxdi_remap_row_weights_c4_sse2}},
-    {{16, 8, 8, 8}, {16, 8, 8, 8}, {8, 4, 2, 2}},
+      fxdi_remap_row_weights_c3_avx2, fxdi_remap_row_weights_c4_avx2}},
+    {{16, 8, 8, 8}, {16, 8, 8, 8}, {8, 4, 8, 8}},
 };
 
 
@@ -1172,7 +1248,7 @@ FXDI_INLINE void mesh_cn_loop(const fxdi_mesh_cols *c, uint32_t x, uint32_t n, c
         } else {
             __m256i X, Y;
             mesh_xy(c, x, &l, kl, h, xmax, ymax, &X, &Y, bc);
-            c34_run(X, Y, z, src, ss, &wl, d, z, z, nch, F, 1);
+            c34_run(X, Y, z, NULL, src, ss, &wl, d, z, z, nch, F, 1);
         }
     }
 }

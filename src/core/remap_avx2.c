@@ -725,17 +725,24 @@ FXDI_INLINE void c34_run(__m256i X, __m256i Y, __m256i inv32, const c34_wts *w, 
     /* the pairs' window offsets (dwords 0 2 4 6; an invalid pair's is
      * garbage, never used) */
     const __m256i o = gather_offsets(cx, cy, _mm256_setzero_si256(), ss, nch, F);
-    /* words rx0..rx3 ry0..ry3 | rx4..rx7 ry4..ry7, saturated */
+    /* words rx0..rx3 ry0..ry3 | rx4..rx7 ry4..ry7, saturated (rx, ry >= 0);
+     * the windows' limits x0 - bx <= R, y0 - by <= 1 in one test */
     const __m256i dxy = _mm256_packs_epi32(rx, ry);
-    __m256i bad = _mm256_or_si256(_mm256_cmpgt_epi32(rx, SET32(((R + 1u) << F) - 1u)),
-                                  _mm256_cmpgt_epi32(ry, SET32((2u << F) - 1u)));
-    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(o, SET32((uint32_t)wl->lim3 - 1u)));
+    const long long lx = (long long)((((R + 1u) << F) - 1u) * 0x0001000100010001ull);
+    const long long ly = (long long)(((2u << F) - 1u) * 0x0001000100010001ull);
+    const size_t a0 = (uint32_t)_mm256_cvtsi256_si32(o);
+    __m256i bad = _mm256_or_si256(_mm256_subs_epu16(dxy, _mm256_setr_epi64x(lx, ly, lx, ly)),
+                                  _mm256_cmpgt_epi32(o, SET32((uint32_t)wl->lim3 - 1u)));
     if (!mesh)
         bad = _mm256_or_si256(bad, inv32);
-    src_prefetch(src, ss, wl, (uint32_t)_mm256_cvtsi256_si32(o), (uint32_t)_mm256_extract_epi32(o, 6));
+    /* one prefetch a step (src_prefetch's row): in a dewarp a step's
+     * pixels span less than a cache line of the source, so the steps'
+     * first pairs reach every line */
+    if (a0 + ss < wl->lim4)
+        _mm_prefetch((const char *)(src + a0 + 4u * ss), _MM_HINT_T0);
     if (__builtin_expect(_mm256_testz_si256(bad, bad), 1)) {
         const __m256i ra = c34_rep(0), rb = c34_rep(1), e8 = _mm256_set1_epi8(8);
-        const size_t a0 = (uint32_t)_mm256_cvtsi256_si32(o), a1 = (uint32_t)_mm256_extract_epi32(o, 4);
+        const size_t a1 = (uint32_t)_mm256_extract_epi32(o, 4);
         const size_t b0 = (uint32_t)_mm256_extract_epi32(o, 2), b1 = (uint32_t)_mm256_extract_epi32(o, 6);
         const __m256i dxa = _mm256_shuffle_epi8(dxy, ra), dya = _mm256_shuffle_epi8(dxy, _mm256_add_epi8(ra, e8));
         const __m256i dxb = _mm256_shuffle_epi8(dxy, rb), dyb = _mm256_shuffle_epi8(dxy, _mm256_add_epi8(rb, e8));

@@ -6,10 +6,12 @@
  * Eight output samples (pixel and channel) a vector: one channel 8 pixels
  * a step, two 4, three and four 8 pixels in 3 and 4 vectors.
  *
- * The source pairs are loaded in scalar code (one 16- or 32-bit load per
- * row for one and two channels, bytes otherwise, exactly the reference's
- * reads); entries of one and two channels in u16 format are decoded and
- * their offsets computed with vector code.
+ * The source pairs are loaded in scalar code for one and two channels
+ * (one 16- or 32-bit load per row, exactly the reference's reads; u16
+ * entries decoded and their offsets computed with vector code, other
+ * formats in scalar code); three and four channels decode every entry
+ * format with vector code and load each pixel's pairs as two 8-byte
+ * vectors, transposed to planes (c34_sample).
  *
  * Arithmetic, exact in widening multiplies:
  *   coordinates: top = p00 (2^F - fx) + p01 fx          u16, < 2^16
@@ -74,13 +76,12 @@ FXDI_INLINE uint8x8_t blend8(uint8x8_t p00, uint8x8_t p01, uint8x8_t p10, uint8x
     return vmovn_u16(vcombine_u16(RSHRN(lo, 2 * F), RSHRN(hi, 2 * F)));
 }
 
+/* w00 w01 w10 w11 per sample */
 FXDI_INLINE uint8x8_t weights8(uint8x8_t p00, uint8x8_t p01, uint8x8_t p10, uint8x8_t p11,
-                               const uint16_t *w /* w00 w01 w10 w11 per sample, 4 x 8 */,
+                               uint16x8_t w00, uint16x8_t w01, uint16x8_t w10, uint16x8_t w11,
                                const unsigned nb)
 {
     const uint16x8_t a = vmovl_u8(p00), b = vmovl_u8(p01), c = vmovl_u8(p10), e = vmovl_u8(p11);
-    const uint16x8_t w00 = vld1q_u16(w), w01 = vld1q_u16(w + 8), w10 = vld1q_u16(w + 16),
-                     w11 = vld1q_u16(w + 24);
     uint32x4_t lo = vmull_u16(vget_low_u16(a), vget_low_u16(w00));
     uint32x4_t hi = vmull_u16(vget_high_u16(a), vget_high_u16(w00));
     lo = vmlal_u16(lo, vget_low_u16(b), vget_low_u16(w01));
@@ -238,12 +239,148 @@ FXDI_INLINE void step_any(const uint8_t *e, const uint8_t *src, size_t ss, uint8
                 wk[24 + i] = w[3][8 * k + i];
             }
             r = weights8(vld1_u8(p00 + 8 * k), vld1_u8(p01 + 8 * k), vld1_u8(p10 + 8 * k),
-                         vld1_u8(p11 + 8 * k), wk, bits);
+                         vld1_u8(p11 + 8 * k), vld1q_u16(wk), vld1q_u16(wk + 8), vld1q_u16(wk + 16),
+                         vld1q_u16(wk + 24), bits);
         } else {
             r = blend8(vld1_u8(p00 + 8 * k), vld1_u8(p01 + 8 * k), vld1_u8(p10 + 8 * k),
                        vld1_u8(p11 + 8 * k), vld1q_u16(fx + 8 * k), vld1q_u16(fy + 8 * k), bits);
         }
         vst1_u8(d + 8 * k, vbsl_u8(vld1_u8(iv + 8 * k), vld1_u8(f), r));
+    }
+}
+
+/* ---- Three and four channels: eight pixels a step, planar -------------------------------
+ *
+ * Eight pixels' positions (X0: pixels 0..3, X1: 4..7) or stored-weights
+ * entries give eight source offsets; each pixel's pairs come in two 8-byte
+ * loads: four channels p00 p01 at o and p10 p11 at o + ss, exactly; three
+ * channels p00 p01 and two more bytes at o (the next row's, which exists
+ * as y0 <= H - 2) and two bytes before p10 p11 at o + ss - 2. Invalid
+ * entries read at offset 0 (inside the plane: sh >= 2, ss >= 2 nch), their
+ * results replaced by the fill. An 8 x 8 byte transpose of the eight loads
+ * makes byte j of every pixel one vector, so channel c's p00 .. p11 are
+ * planes of eight pixels sharing the pixels' fx, fy (or weights); the
+ * results go out through vst3 / vst4.
+ */
+
+/* r[i] byte j -> r[j] byte i */
+FXDI_INLINE void transpose8(uint8x8_t *r)
+{
+    const uint8x8x2_t a0 = vtrn_u8(r[0], r[1]), a1 = vtrn_u8(r[2], r[3]);
+    const uint8x8x2_t a2 = vtrn_u8(r[4], r[5]), a3 = vtrn_u8(r[6], r[7]);
+    const uint16x4x2_t b0 = vtrn_u16(vreinterpret_u16_u8(a0.val[0]), vreinterpret_u16_u8(a1.val[0]));
+    const uint16x4x2_t b1 = vtrn_u16(vreinterpret_u16_u8(a0.val[1]), vreinterpret_u16_u8(a1.val[1]));
+    const uint16x4x2_t b2 = vtrn_u16(vreinterpret_u16_u8(a2.val[0]), vreinterpret_u16_u8(a3.val[0]));
+    const uint16x4x2_t b3 = vtrn_u16(vreinterpret_u16_u8(a2.val[1]), vreinterpret_u16_u8(a3.val[1]));
+    const uint32x2x2_t c0 = vtrn_u32(vreinterpret_u32_u16(b0.val[0]), vreinterpret_u32_u16(b2.val[0]));
+    const uint32x2x2_t c1 = vtrn_u32(vreinterpret_u32_u16(b1.val[0]), vreinterpret_u32_u16(b3.val[0]));
+    const uint32x2x2_t c2 = vtrn_u32(vreinterpret_u32_u16(b0.val[1]), vreinterpret_u32_u16(b2.val[1]));
+    const uint32x2x2_t c3 = vtrn_u32(vreinterpret_u32_u16(b1.val[1]), vreinterpret_u32_u16(b3.val[1]));
+    r[0] = vreinterpret_u8_u32(c0.val[0]);
+    r[1] = vreinterpret_u8_u32(c1.val[0]);
+    r[2] = vreinterpret_u8_u32(c2.val[0]);
+    r[3] = vreinterpret_u8_u32(c3.val[0]);
+    r[4] = vreinterpret_u8_u32(c0.val[1]);
+    r[5] = vreinterpret_u8_u32(c1.val[1]);
+    r[6] = vreinterpret_u8_u32(c2.val[1]);
+    r[7] = vreinterpret_u8_u32(c3.val[1]);
+}
+
+/* The eight pixels at the offsets o into d. fx, fy: Q0.F (coordinates,
+ * F = bits) or, with w (stored weights, n = bits), the weights
+ * w[0..3] = w00 w01 w10 w11 per pixel; inv: the invalid pixels (or NULL:
+ * none). */
+FXDI_INLINE void c34_sample(const uint32_t *o, uint16x8_t fx, uint16x8_t fy, const uint16x8_t *w,
+                            const uint8x8_t *inv, const uint8_t *src, size_t ss, uint8_t *d,
+                            const uint8_t *fill, const unsigned nch, const unsigned bits)
+{
+    const size_t bo = nch == 3u ? ss - 2u : ss, bs = nch == 3u ? 2u : 0u;
+    uint8x8_t t[8], b[8], r[4];
+    unsigned i;
+    for (i = 0; i < 8u; i++) {
+        t[i] = vld1_u8(src + o[i]);
+        b[i] = vld1_u8(src + o[i] + bo);
+    }
+    transpose8(t);
+    transpose8(b);
+    for (i = 0; i < nch; i++) {
+        r[i] = w != NULL ? weights8(t[i], t[i + nch], b[i + bs], b[i + bs + nch], w[0], w[1], w[2], w[3], bits)
+                         : blend8(t[i], t[i + nch], b[i + bs], b[i + bs + nch], fx, fy, bits);
+        if (inv != NULL)
+            r[i] = vbsl_u8(*inv, vdup_n_u8(fill[i]), r[i]);
+    }
+    if (nch == 3u) {
+        uint8x8x3_t v;
+        v.val[0] = r[0];
+        v.val[1] = r[1];
+        v.val[2] = r[2];
+        vst3_u8(d, v);
+    } else {
+        uint8x8x4_t v;
+        v.val[0] = r[0];
+        v.val[1] = r[1];
+        v.val[2] = r[2];
+        v.val[3] = r[3];
+        vst4_u8(d, v);
+    }
+}
+
+/* Offsets y0 ss + x0 nch of four pixels (x0, y0 whole pixels), 0 where
+ * inv. */
+FXDI_INLINE uint32x4_t offsets4(uint32x4_t x0, uint32x4_t y0, uint32x4_t inv, size_t ss, unsigned nch)
+{
+    return vbicq_u32(vmlaq_n_u32(vmulq_n_u32(x0, nch), y0, (uint32_t)ss), inv);
+}
+
+/* Eight entries (kind 0: coord u16, 1: coord u24, 2: stored weights). */
+FXDI_INLINE void step_c34(const uint8_t *e, const uint8_t *src, size_t ss, uint8_t *d, const uint8_t *fill,
+                          const unsigned kind, const unsigned nch, const unsigned bits)
+{
+    uint32x4_t x[2], y[2], iv[2];
+    uint16x8_t w[4];
+    uint32_t o[8];
+    unsigned h;
+    uint8x8_t inv;
+    if (kind == 2u) {
+        /* x0 | y0 << 16, w00 | w01 << 16, w10 | w11 << 16 */
+        const uint32x4x3_t a = vld3q_u32((const uint32_t *)(const void *)e);
+        const uint32x4x3_t c = vld3q_u32((const uint32_t *)(const void *)(e + 48));
+        x[0] = vandq_u32(a.val[0], vdupq_n_u32(0xFFFFu));
+        x[1] = vandq_u32(c.val[0], vdupq_n_u32(0xFFFFu));
+        y[0] = vshrq_n_u32(a.val[0], 16);
+        y[1] = vshrq_n_u32(c.val[0], 16);
+        w[0] = vcombine_u16(vmovn_u32(a.val[1]), vmovn_u32(c.val[1]));
+        w[1] = vcombine_u16(vshrn_n_u32(a.val[1], 16), vshrn_n_u32(c.val[1], 16));
+        w[2] = vcombine_u16(vmovn_u32(a.val[2]), vmovn_u32(c.val[2]));
+        w[3] = vcombine_u16(vshrn_n_u32(a.val[2], 16), vshrn_n_u32(c.val[2], 16));
+    } else if (kind == 1u) {
+        /* u16 words x[15:0], x[23:16] | y[7:0] << 8, y[23:8] */
+        const uint16x8x3_t v = vld3q_u16((const uint16_t *)(const void *)e);
+        const uint16x8_t m = vandq_u16(v.val[1], vdupq_n_u16(0xFFu)), yl = vshrq_n_u16(v.val[1], 8);
+        x[0] = vorrq_u32(vmovl_u16(vget_low_u16(v.val[0])), vshll_n_u16(vget_low_u16(m), 16));
+        x[1] = vorrq_u32(vmovl_u16(vget_high_u16(v.val[0])), vshll_n_u16(vget_high_u16(m), 16));
+        y[0] = vorrq_u32(vmovl_u16(vget_low_u16(yl)), vshll_n_u16(vget_low_u16(v.val[2]), 8));
+        y[1] = vorrq_u32(vmovl_u16(vget_high_u16(yl)), vshll_n_u16(vget_high_u16(v.val[2]), 8));
+    } else {
+        const uint16x8x2_t v = vld2q_u16((const uint16_t *)(const void *)e);
+        x[0] = vmovl_u16(vget_low_u16(v.val[0]));
+        x[1] = vmovl_u16(vget_high_u16(v.val[0]));
+        y[0] = vmovl_u16(vget_low_u16(v.val[1]));
+        y[1] = vmovl_u16(vget_high_u16(v.val[1]));
+    }
+    for (h = 0; h < 2u; h++) {
+        const int32x4_t sh = vdupq_n_s32(kind == 2u ? 0 : -(int)bits);
+        iv[h] = vceqq_u32(x[h], vdupq_n_u32(kind == 1u ? 0xFFFFFFu : 0xFFFFu));
+        vst1q_u32(o + 4 * h, offsets4(vshlq_u32(x[h], sh), vshlq_u32(y[h], sh), iv[h], ss, nch));
+    }
+    inv = vmovn_u16(vcombine_u16(vmovn_u32(iv[0]), vmovn_u32(iv[1])));
+    if (kind == 2u) {
+        c34_sample(o, w[0], w[0], w, &inv, src, ss, d, fill, nch, bits);
+    } else {
+        const uint32x4_t m = vdupq_n_u32((1u << bits) - 1u);
+        c34_sample(o, vcombine_u16(vmovn_u32(vandq_u32(x[0], m)), vmovn_u32(vandq_u32(x[1], m))),
+                   vcombine_u16(vmovn_u32(vandq_u32(y[0], m)), vmovn_u32(vandq_u32(y[1], m))), NULL, &inv, src,
+                   ss, d, fill, nch, bits);
     }
 }
 
@@ -269,6 +406,8 @@ FXDI_INLINE void row_loop(const uint8_t *e, uint32_t n, const uint8_t *src, size
             step_u16_c1(e, src, ss, d, fill8, bits);
         else if (kind == 0u && nch == 2u)
             step_u16_c2(e, src, ss, d, fill8, bits);
+        else if (nch >= 3u)
+            step_c34(e, src, ss, d, fill, kind, nch, bits);
         else
             step_any(e, src, ss, d, fill, kind, nch, bits);
     }
@@ -330,8 +469,9 @@ const fxdi_kernel_set fxdi_kernels_neon = {
  * has P = (b + a d) + k d, k = 0..3 (vmlaq_u32, modulo 2^32), then the
  * arithmetic shift by h (vshlq_s32 by -h) and the clamp (vmaxq_s32,
  * vminq_s32). The offsets y0 ss + x0 nch in vector code, the pairs
- * fetched in scalar code as the dense kernels do, the arithmetic of
- * blend8. Steps: 8 pixels (one, three, four channels), 4 (two).
+ * fetched as the dense kernels do (c34_sample for three and four
+ * channels), the arithmetic of blend8. Steps: 8 pixels (one, three, four
+ * channels), 4 (two).
  */
 
 typedef struct mesh_neon {
@@ -413,32 +553,9 @@ FXDI_INLINE void mesh_loop_neon(const fxdi_mesh_cols *c, uint32_t x, uint32_t n,
                               vcombine_u16(vmovn_u32(vandq_u32(X0, fm)), vmovn_u32(vandq_u32(X1, fm))),
                               vcombine_u16(vmovn_u32(vandq_u32(Y0, fm)), vmovn_u32(vandq_u32(Y1, fm))), F));
         } else {
-            /* eight pixels of nch channels: 8 nch samples, nch vectors; the
-             * reads are the reference's p[c], p[c + nch], p[ss + c], p[ss + c + nch] */
-            uint8_t p00[32], p01[32], p10[32], p11[32];
-            uint16_t fx[32], fy[32];
-            uint32_t qx[8], qy[8];
-            unsigned ch, kk;
-            vst1q_u32(qx, vandq_u32(X0, fm));
-            vst1q_u32(qx + 4, vandq_u32(X1, fm));
-            vst1q_u32(qy, vandq_u32(Y0, fm));
-            vst1q_u32(qy + 4, vandq_u32(Y1, fm));
-            for (i = 0; i < 8u; i++) {
-                const uint8_t *s = src + o[i];
-                for (ch = 0; ch < nch; ch++) {
-                    kk = i * nch + ch;
-                    p00[kk] = s[ch];
-                    p01[kk] = s[ch + nch];
-                    p10[kk] = s[ss + ch];
-                    p11[kk] = s[ss + ch + nch];
-                    fx[kk] = (uint16_t)qx[i];
-                    fy[kk] = (uint16_t)qy[i];
-                }
-            }
-            for (kk = 0; kk < nch; kk++)
-                vst1_u8(d + 8u * kk, blend8(vld1_u8(p00 + 8u * kk), vld1_u8(p01 + 8u * kk), vld1_u8(p10 + 8u * kk),
-                                            vld1_u8(p11 + 8u * kk), vld1q_u16(fx + 8u * kk),
-                                            vld1q_u16(fy + 8u * kk), F));
+            c34_sample(o, vcombine_u16(vmovn_u32(vandq_u32(X0, fm)), vmovn_u32(vandq_u32(X1, fm))),
+                       vcombine_u16(vmovn_u32(vandq_u32(Y0, fm)), vmovn_u32(vandq_u32(Y1, fm))), NULL, NULL, src,
+                       ss, d, NULL, nch, F);
         }
     }
 }

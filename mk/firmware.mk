@@ -26,8 +26,9 @@
 #   make example-map                      regenerate examples/example_map.c (host build)
 #
 # ---- change these -----------------------------------------------------
-FW_TARGETS ?= cortex-m4 cortex-a7 aarch64
+FW_TARGETS ?= cortex-m4 cortex-m4-dense cortex-a7 aarch64
 FW_CROSS_cortex-m4 ?= arm-none-eabi-
+FW_CROSS_cortex-m4-dense ?= $(FW_CROSS_cortex-m4)
 FW_CROSS_cortex-a7 ?= arm-none-eabi-
 FW_CROSS_aarch64 ?= aarch64-linux-gnu-
 FW_OPT ?= -Os
@@ -36,6 +37,9 @@ FW_PYTHON ?= python3
 FW_ALLOW ?= memcpy memset memmove
 # Size budget of the whole scalar core, bytes of .text (code + rodata).
 FW_TEXT_MAX_cortex-m4 ?= 12288
+# The dense-only core (config.h FXD_DENSE_ONLY: no mesh maps, tile plans,
+# packed 4:2:2 or slice mode) on the same Cortex-M4.
+FW_TEXT_MAX_cortex-m4-dense ?= 6144
 # Optional stack budgets per target (bytes, worst public function).
 FW_STACK_MAX_cortex-m4 ?=
 # 1: recursion, indirect calls and dynamic stack frames fail the check
@@ -47,6 +51,7 @@ FW_STACK_STRICT ?= 0
 # and FW_ARCH_<t>, e.g. FW_TARGETS="cortex-m4 cortex-m0" FW_CROSS_cortex-m0=arm-none-eabi-
 # FW_ARCH_cortex-m0="-mcpu=cortex-m0 -mthumb -mfloat-abi=soft".
 FW_ARCH_cortex-m4 ?= -mcpu=cortex-m4 -mthumb -mfloat-abi=soft
+FW_ARCH_cortex-m4-dense ?= $(FW_ARCH_cortex-m4) -DFXD_DENSE_ONLY=1
 FW_ARCH_cortex-a7 ?= -mcpu=cortex-a7 -marm -mfloat-abi=soft
 FW_ARCH_aarch64 ?= -mgeneral-regs-only
 

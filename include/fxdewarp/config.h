@@ -95,6 +95,52 @@
 #endif
 #endif
 
+/* The features a core may leave out, for the smallest firmware (each 0,
+ * the full core, by default; docs/firmware.md, "Configurations", gives
+ * the sizes). A feature left out is refused with FXD_E_UNSUPPORTED, never
+ * run wrong: a map that needs it does not open, a call that needs it
+ * returns that status.
+ *
+ * FXD_DENSE_ONLY 1: a dense-only core, the four below set to 1 unless
+ * they are set already (dense COORD and WEIGHTS maps, planar and 4:2:0
+ * frames, whole-frame and row-band remaps, plans). */
+#ifndef FXD_DENSE_ONLY
+#define FXD_DENSE_ONLY 0
+#endif
+
+/* 1: no mesh maps (mesh.c keeps its two public functions, which return
+ * FXD_E_UNSUPPORTED). fxd_map_open() refuses a MESH or SPANS section with
+ * FXD_E_UNSUPPORTED after the section's steps 12 ... 14 of docs/mapfile.md,
+ * "Validation", so no mesh plane reaches a remap. */
+#ifndef FXD_NO_MESH
+#define FXD_NO_MESH FXD_DENSE_ONLY
+#endif
+
+/* 1: no tile plans. fxd_map_open() skips TILES sections (they are
+ * optional: steps 38, 39 and 43 ... 47 do not run), fxd_map_tile() and
+ * fxd_remap_tile() return FXD_E_UNSUPPORTED. fxd_map_plane_footprint()
+ * and the image regions (tile.h) stay. */
+#ifndef FXD_NO_TILES
+#define FXD_NO_TILES FXD_DENSE_ONLY
+#endif
+
+/* 1: no packed 4:2:2 (YUYV, UYVY) and no 4:2:2 chroma maps. fxd_map_open()
+ * refuses a 4:2:2 siting (0x12) with FXD_E_UNSUPPORTED after step 11;
+ * fxd_plan_init(), fxd_remap() and fxd_remap_frame() refuse a YUYV or
+ * UYVY frame with FXD_E_UNSUPPORTED (where the full core checks the
+ * format, before the sizes). The format facts of image.h stay. */
+#ifndef FXD_NO_422
+#define FXD_NO_422 FXD_DENSE_ONLY
+#endif
+
+/* 1: no slice mode: fxd_plan_run_window() and fxd_plan_run_ring() return
+ * FXD_E_UNSUPPORTED (their path, the window path of tile.c, is left out
+ * with the tile plans'). fxd_plan_band_rows() stays, so a caller can
+ * still learn which source rows a band reads. */
+#ifndef FXD_NO_SLICE
+#define FXD_NO_SLICE FXD_DENSE_ONLY
+#endif
+
 /* Largest number of sections a map may declare. */
 #ifndef FXD_MAX_SECTIONS
 #define FXD_MAX_SECTIONS 64u

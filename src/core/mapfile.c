@@ -124,6 +124,7 @@ static int open_map_section(const fxd_map *m, const fxd_map_section *s, fxd_map_
     return check_entries(mp);
 }
 
+#if !FXD_NO_MESH
 /* A MESH section (v1.1, steps 26 ... 29): grid step s in the weight-bits
  * byte, F, signed vertices; the grid covers the plane with one vertex to
  * spare each way, and every vertex lies within +-2^15 pixels, which keeps
@@ -226,6 +227,7 @@ static int open_spans_section(const fxd_map *m, const fxd_map_section *s, fxd_ma
     mp->span_list_len = s->size / 4u - h;
     return check_spans(mp->spans, h, mp->span_list, mp->span_list_len, mp->width);
 }
+#endif /* !FXD_NO_MESH */
 
 static int check_text(const uint8_t *t, uint32_t n)
 {
@@ -241,7 +243,7 @@ static int check_text(const uint8_t *t, uint32_t n)
  * second map or second SPANS for it. Fills the plane's sizes. */
 static int open_plane(fxd_map *m, const fxd_map_section *s, fxd_map_plane **out)
 {
-    const int is422 = FXD_SITING_IS_422(m->chroma_siting);
+    const int is422 = !FXD_NO_422 && FXD_SITING_IS_422(m->chroma_siting);
     fxd_map_plane *mp = s->plane != FXD_PLANE_FULL ? &m->chroma : &m->full;
 
     if (s->plane > FXD_PLANE_CHROMA422 || (s->plane == FXD_PLANE_CHROMA422 && !is422))
@@ -277,8 +279,10 @@ static int open_sections(fxd_map *m)
                                (uint64_t)m->section_count * FXD_MAP_SECTION_ENTRY_SIZE;
     uint64_t prev_end = table_end;
     uint32_t i;
+#if !FXD_NO_TILES
     fxd_map_section tiles[2]; /* TILES of the full and the chroma plane, checked last */
     unsigned have_tiles = 0, p;
+#endif
     int st;
 
     for (i = 0; i < m->section_count; i++) {
@@ -311,18 +315,33 @@ static int open_sections(fxd_map *m)
             m->text = (const char *)(m->base + s.offset);
             m->text_len = s.size;
             break;
+#if FXD_NO_MESH
+        case FXD_SECT_MESH: /* a build without mesh maps (config.h) */
+        case FXD_SECT_SPANS:
+            return FXD_E_UNSUPPORTED;
+#endif
         case FXD_SECT_COORD:
         case FXD_SECT_WEIGHTS:
+#if !FXD_NO_MESH
         case FXD_SECT_MESH:
         case FXD_SECT_SPANS:
+#endif
             if ((st = open_plane(m, &s, &mp)) != FXD_OK)
                 return st;
+#if FXD_NO_MESH
+            st = open_map_section(m, &s, mp);
+#else
             st = s.type == FXD_SECT_MESH    ? open_mesh_section(m, &s, mp)
                  : s.type == FXD_SECT_SPANS ? open_spans_section(m, &s, mp)
                                             : open_map_section(m, &s, mp);
+#endif
             if (st != FXD_OK)
                 return st;
             break;
+#if FXD_NO_TILES
+        case FXD_SECT_TILES: /* optional: skipped by a build without tile plans */
+            break;
+#else
         case FXD_SECT_TILES: /* steps 38, 39; the plan in 43 ... 46 */
             p = s.plane == FXD_PLANE_FULL ? 0u : 1u;
             if (s.plane > FXD_PLANE_CHROMA422)
@@ -332,6 +351,7 @@ static int open_sections(fxd_map *m)
             have_tiles |= 1u << p;
             tiles[p] = s;
             break;
+#endif
         default:
             if (s.flags & FXD_MAP_SECT_CRITICAL)
                 return FXD_E_MAP_SECTION_UNKNOWN; /* step 14 */
@@ -340,12 +360,17 @@ static int open_sections(fxd_map *m)
     }
     if (m->full.type == 0u)
         return FXD_E_MAP_NO_LUMA; /* step 40 */
+#if !FXD_NO_MESH
     /* Step 41: a mesh plane has its spans, and only a mesh plane has spans. */
     if ((m->full.type == FXD_SECT_MESH) != (m->full.spans != NULL) ||
         (m->chroma.type == FXD_SECT_MESH) != (m->chroma.spans != NULL))
         return FXD_E_MAP_MESH_SPANS;
+#endif
     if (m->chroma_siting != FXD_SITING_NONE && m->chroma.type == 0u)
         return FXD_E_MAP_CHROMA; /* step 42 */
+#if FXD_NO_TILES
+    return FXD_OK;
+#else
     /* Steps 43 ... 47, the tile plans last: they are checked against their planes' maps. A
      * chroma plan names the siting's chroma plane; without a chroma map
      * fxdi_tiles_open refuses it. */
@@ -360,6 +385,7 @@ static int open_sections(fxd_map *m)
             return st;
     }
     return fxdi_tiles_pair(m); /* step 47 */
+#endif
 }
 
 static int open_map(fxd_map *m, const uint8_t *b, size_t len)
@@ -411,6 +437,8 @@ static int open_map(fxd_map *m, const uint8_t *b, size_t len)
         m->section_table < FXD_MAP_HEADER_SIZE || m->section_table % 4u != 0u ||
         (uint64_t)m->section_table + (uint64_t)m->section_count * FXD_MAP_SECTION_ENTRY_SIZE > fsize)
         return FXD_E_MAP_SECTION_TABLE; /* step 11 */
+    if (FXD_NO_422 && FXD_SITING_IS_422(m->chroma_siting))
+        return FXD_E_UNSUPPORTED; /* a build without 4:2:2 (config.h), after step 11 */
     return open_sections(m);
 }
 

@@ -25,6 +25,7 @@
 #include "remap_internal.h"
 #include "spans.h"
 
+#if !FXD_NO_MESH
 #if FXD_MESH_CHUNK < 1 || FXD_MESH_CHUNK > 4096
 #error "FXD_MESH_CHUNK: 1 .. 4096 pixels"
 #endif
@@ -447,6 +448,10 @@ int fxdi_span_get(fxdi_span_it *it, uint32_t *x0, uint32_t *x1)
     return 1;
 }
 
+#endif /* !FXD_NO_MESH */
+
+/* (the tile and window paths fill through it too) */
+#if !FXD_NO_MESH || !FXD_NO_TILES || !FXD_NO_SLICE
 void fxdi_fill_layout(uint8_t *d, uint32_t n, unsigned nch, unsigned lane, const uint8_t *fill)
 {
     /* a 4:2:2 lane: its samples at +0 (and +2 for V) of each 2- or 4-byte pixel */
@@ -461,6 +466,33 @@ void fxdi_fill_layout(uint8_t *d, uint32_t n, unsigned nch, unsigned lane, const
             d[c * step] = fill[c];
 }
 
+#endif
+
+#if FXD_NO_MESH
+/* A build without mesh maps (config.h) opens no mesh plane. */
+int fxd_mesh_positions(const fxd_map_plane *mp, uint32_t y, uint32_t x0, uint32_t n,
+                       uint32_t *qx, uint32_t *qy)
+{
+    (void)mp;
+    (void)y;
+    (void)x0;
+    (void)n;
+    (void)qx;
+    (void)qy;
+    return FXD_E_UNSUPPORTED;
+}
+
+int fxd_mesh_row_spans(const fxd_map_plane *mp, uint32_t y, uint32_t *xs, uint32_t max,
+                       uint32_t *count)
+{
+    (void)mp;
+    (void)y;
+    (void)xs;
+    (void)max;
+    (void)count;
+    return FXD_E_UNSUPPORTED;
+}
+#else
 int fxd_mesh_positions(const fxd_map_plane *mp, uint32_t y, uint32_t x0, uint32_t n,
                        uint32_t *qx, uint32_t *qy)
 {
@@ -506,3 +538,4 @@ int fxd_mesh_row_spans(const fxd_map_plane *mp, uint32_t y, uint32_t *xs, uint32
     *count = n;
     return FXD_OK;
 }
+#endif /* FXD_NO_MESH */

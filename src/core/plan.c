@@ -147,10 +147,15 @@ void fxdi_row(const fxdi_kernels *k, const fxd_map_plane *mp, const uint8_t *e,
 #else
     (void)k;
 #endif
-    if (lane == 0u)
-        fxdi_ref_row(mp, e, mp->width - done, src, ss, d, nch, fill);
-    else
+#if FXD_NO_422
+    (void)lane; /* always 0 */
+#else
+    if (lane != 0u) {
         fxdi_ref_lane(mp, e, mp->width - done, src, ss, d, lane - 1u, fill);
+        return;
+    }
+#endif
+    fxdi_ref_row(mp, e, mp->width - done, src, ss, d, nch, fill); /* lane 0 */
 }
 
 /* ---- The process default ----------------------------------------------------

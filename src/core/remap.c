@@ -17,6 +17,10 @@
 #include "fxdewarp/tile.h"
 #include "remap_internal.h"
 
+/* Packed 4:2:2 (YUYV, UYVY), which a build without it (FXD_NO_422,
+ * config.h) refuses in check_format, so none of its paths is compiled. */
+#define IS_422(fmt) (!FXD_NO_422 && fxd_pixfmt_is_422(fmt))
+
 void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch, unsigned lane,
                     const uint8_t *src, size_t ss, uint8_t *dst, size_t ds, const uint8_t *fill,
                     const fxd_rect *o)
@@ -32,10 +36,12 @@ void fxdi_run_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nch
     const fxd_map_plane *part = &sub;
     sub.width = o->w;
 #endif
+#if !FXD_NO_MESH
     if (mp->type == FXD_SECT_MESH) { /* mesh.c: positions from the vertex grid */
         fxdi_mesh_run(k, mp, nch, lane, src, ss, dst, ds, fill, o, 0, mp->src_height);
         return;
     }
+#endif
     for (y = o->y; y < o->y + o->h; y++)
         fxdi_row(k, part, mp->entries + (size_t)y * mp->row_bytes + at, src, ss,
                  dst + (size_t)y * ds + dat, nch, lane, fill);
@@ -57,13 +63,13 @@ typedef struct plane_run {
 /* The number of plane runs of format fmt. */
 static unsigned plane_runs(fxd_pixfmt fmt)
 {
-    return fxd_pixfmt_is_422(fmt) ? 2u : fxd_pixfmt_planes(fmt);
+    return IS_422(fmt) ? 2u : fxd_pixfmt_planes(fmt);
 }
 
 static void plane_at(const fxd_map *map, fxd_pixfmt fmt, unsigned p, uint32_t y0, uint32_t y1,
                      plane_run *r)
 {
-    const unsigned packed = fxd_pixfmt_is_422(fmt) ? 1u : 0u;
+    const unsigned packed = IS_422(fmt) ? 1u : 0u;
     const unsigned yo = fmt == FXD_PIX_UYVY ? 1u : 0u;
     r->i = packed ? 0u : p;
     r->sub = p != 0u && !packed;
@@ -112,6 +118,11 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
             }
             continue;
         }
+#if FXD_NO_SLICE
+        (void)h;
+        (void)g;
+        (void)base;
+#else
         o.x = h.x = 0;
         o.w = r.mp->width;
         h.w = r.mp->src_width;
@@ -136,14 +147,17 @@ void fxdi_plan_rows(const fxdi_kernels *k, const fxd_map *map, const fxd_const_i
                 g.s = 0;
             }
         }
+#if !FXD_NO_MESH
         if (!FXD_SMALL_CODE && r.mp->type == FXD_SECT_MESH && g.s == 0u)
             /* positions moved in the mesh path, where the fused kernels run */
             fxdi_mesh_run(k, r.mp, r.nch, r.lane, base, src->stride[r.i], dst->data[r.i],
                           dst->stride[r.i], fill + p, &o, h.y, h.h);
         else
+#endif
             fxdi_tile_plane(k, r.mp, r.nch, r.lane, base, src->stride[r.i],
                             dst->data[r.i] + (size_t)r.a * dst->stride[r.i], dst->stride[r.i],
                             fill + p, &o, &h, &g);
+#endif
     }
 }
 
@@ -180,16 +194,19 @@ static void band_add(const fxd_map_plane *mp, unsigned scale, uint32_t y0, uint3
         *hi = b;
 }
 
-/* The map has what format fmt needs: FXD_OK or FXD_E_FORMAT. */
+/* The map has what format fmt needs: FXD_OK or FXD_E_FORMAT
+ * (FXD_E_UNSUPPORTED: a format this build leaves out). */
 static int check_format(const fxd_map *map, fxd_pixfmt fmt)
 {
     if (fxd_pixfmt_planes(fmt) == 0u)
         return FXD_E_FORMAT;
+    if (FXD_NO_422 && fxd_pixfmt_is_422(fmt))
+        return FXD_E_UNSUPPORTED; /* a build without packed 4:2:2 */
     if (fxd_pixfmt_is_420(fmt) &&
         (map->chroma.type == 0u || FXD_SITING_IS_422(map->chroma_siting)))
         return FXD_E_FORMAT;
     /* (fxd_map_open gives a 4:2:2 siting a ceil(W/2) x H plane-2 chroma map) */
-    if (fxd_pixfmt_is_422(fmt) &&
+    if (IS_422(fmt) &&
         (map->chroma.type == 0u || !FXD_SITING_IS_422(map->chroma_siting)))
         return FXD_E_FORMAT;
     return FXD_OK;
@@ -199,7 +216,7 @@ static int check_format(const fxd_map *map, fxd_pixfmt fmt)
  * FXD_E_STRIDE. Packed 4:2:2: 4 bytes a chroma column, ceil(W/2) columns. */
 static int check_strides(const fxd_map *map, fxd_pixfmt fmt, const size_t *ss, const size_t *ds)
 {
-    const int packed = fxd_pixfmt_is_422(fmt);
+    const int packed = IS_422(fmt);
     unsigned p, np = fxd_pixfmt_planes(fmt);
     for (p = 0; p < np; p++) {
         const fxd_map_plane *mp = p == 0u && !packed ? &map->full : &map->chroma;
@@ -288,7 +305,7 @@ int fxd_plan_init(fxd_plan *plan, const fxd_map *map, fxd_pixfmt fmt, const size
                                                                 : map->out_height;
         uint32_t lo = UINT32_MAX, hi = 0;
         band_add(&map->full, 1, y0, y1, map->src_height, &lo, &hi);
-        if (np > 1u || fxd_pixfmt_is_422(fmt))
+        if (np > 1u || IS_422(fmt))
             band_add(&map->chroma, fxd_pixfmt_is_420(fmt) ? 2u : 1u, y0, y1, map->src_height,
                      &lo, &hi);
         plan->band_first[b] = (uint16_t)(lo == UINT32_MAX ? 1u : lo);
@@ -376,16 +393,36 @@ int fxd_plan_run(const fxd_plan *plan, const fxd_const_image *src, const fxd_ima
     return plan_go(plan, src, 0, -1, dst, fill, y0, y1);
 }
 
+/* Slice mode: a line buffer (0) or a ring (1); FXD_E_UNSUPPORTED in a
+ * build without it (FXD_NO_SLICE, config.h). */
+static int slice_go(const fxd_plan *plan, const fxd_const_image *src, uint32_t first, int ring,
+                    const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
+{
+#if FXD_NO_SLICE
+    (void)plan;
+    (void)src;
+    (void)first;
+    (void)ring;
+    (void)dst;
+    (void)fill;
+    (void)y0;
+    (void)y1;
+    return FXD_E_UNSUPPORTED;
+#else
+    return plan_go(plan, src, first, ring, dst, fill, y0, y1);
+#endif
+}
+
 int fxd_plan_run_window(const fxd_plan *plan, const fxd_const_image *win, uint32_t first,
                         const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
 {
-    return plan_go(plan, win, first, 0, dst, fill, y0, y1);
+    return slice_go(plan, win, first, 0, dst, fill, y0, y1);
 }
 
 int fxd_plan_run_ring(const fxd_plan *plan, const fxd_const_image *ring, uint32_t first,
                       const fxd_image *dst, const fxd_fill *fill, uint32_t y0, uint32_t y1)
 {
-    return plan_go(plan, ring, first, 1, dst, fill, y0, y1);
+    return slice_go(plan, ring, first, 1, dst, fill, y0, y1);
 }
 
 int fxd_plan_band_rows(const fxd_plan *plan, uint32_t y0, uint32_t y1, uint32_t *first,

@@ -38,6 +38,7 @@
  * source plane (the validator's guarantee). */
 void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                   size_t ss, uint8_t *d, unsigned nch, const uint8_t *fill);
+/* (fxdi_ref_lane: not in a build without 4:2:2, FXD_NO_422.) */
 void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
                    size_t ss, uint8_t *d, unsigned lane, const uint8_t *fill);
 

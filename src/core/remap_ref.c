@@ -113,6 +113,7 @@ void fxdi_ref_row(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const u
 #endif
 }
 
+#if !FXD_NO_422
 /* The same for 4:2:2 lane L = 2 uv + off (remap_internal.h): src and d are the
  * plane's and the row's first byte, the lane starts `off` bytes in. */
 void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const uint8_t *src,
@@ -122,3 +123,4 @@ void fxdi_ref_lane(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, const 
     ref_loop(e, n, src + off, ss, d + off, uv ? 4u : 2u, 2, uv ? 3u : 1u, fill,
              mp->entry_format, mp->frac_bits, mp->weight_bits);
 }
+#endif

@@ -14,6 +14,28 @@
 #else
 #define HOST(text) ""
 #endif
+/* MESH(), TILES(), P422(), SLICE(): the statuses only a feature returns,
+ * whose texts a build without it (config.h) leaves out. */
+#if FXD_NO_MESH
+#define MESH(text) ""
+#else
+#define MESH(text) text
+#endif
+#if FXD_NO_TILES
+#define TILES(text) ""
+#else
+#define TILES(text) text
+#endif
+#if FXD_NO_422
+#define P422(text) ""
+#else
+#define P422(text) text
+#endif
+#if FXD_NO_SLICE
+#define SLICE(text) ""
+#else
+#define SLICE(text) text
+#endif
 static const char texts[] =
     "ok\0" /* FXD_OK */
     "invalid argument\0" /* FXD_E_ARG */
@@ -43,17 +65,17 @@ static const char texts[] =
     "map weights do not sum to 2^n\0" /* FXD_E_MAP_WEIGHTS */
     "map entry has a malformed invalid marker\0" /* FXD_E_MAP_ENTRY */
     "map provenance text malformed\0" /* FXD_E_MAP_TEXT */
-    "map mesh grid step out of range\0" /* FXD_E_MAP_MESH_STEP */
-    "map mesh grid does not cover the plane\0" /* FXD_E_MAP_MESH_GRID */
-    "map mesh vertex out of range\0" /* FXD_E_MAP_MESH_VERTEX */
-    "map span empty or outside its row\0" /* FXD_E_MAP_SPAN_RANGE */
-    "map spans of a row unsorted or overlapping\0" /* FXD_E_MAP_SPAN_ORDER */
-    "map span list offsets inconsistent\0" /* FXD_E_MAP_SPAN_INDEX */
-    "map mesh and spans sections do not pair up\0" /* FXD_E_MAP_MESH_SPANS */
-    "map tile plan parameters invalid\0" /* FXD_E_MAP_TILES_PARAM */
-    "map tile source rectangle outside the source\0" /* FXD_E_MAP_TILES_RECT */
-    "map tile reads outside its source rectangle\0" /* FXD_E_MAP_TILES_COVER */
-    "map chroma plane layout (4:2:0 or 4:2:2) differs from its siting\0" /* FXD_E_MAP_CHROMA_PLANE */
+    MESH("map mesh grid step out of range") "\0" /* FXD_E_MAP_MESH_STEP */
+    MESH("map mesh grid does not cover the plane") "\0" /* FXD_E_MAP_MESH_GRID */
+    MESH("map mesh vertex out of range") "\0" /* FXD_E_MAP_MESH_VERTEX */
+    MESH("map span empty or outside its row") "\0" /* FXD_E_MAP_SPAN_RANGE */
+    MESH("map spans of a row unsorted or overlapping") "\0" /* FXD_E_MAP_SPAN_ORDER */
+    MESH("map span list offsets inconsistent") "\0" /* FXD_E_MAP_SPAN_INDEX */
+    MESH("map mesh and spans sections do not pair up") "\0" /* FXD_E_MAP_MESH_SPANS */
+    TILES("map tile plan parameters invalid") "\0" /* FXD_E_MAP_TILES_PARAM */
+    TILES("map tile source rectangle outside the source") "\0" /* FXD_E_MAP_TILES_RECT */
+    TILES("map tile reads outside its source rectangle") "\0" /* FXD_E_MAP_TILES_COVER */
+    P422("map chroma plane layout (4:2:0 or 4:2:2) differs from its siting") "\0" /* FXD_E_MAP_CHROMA_PLANE */
     "\0" /* -39: unused */
     HOST("out of memory") "\0" /* FXD_E_NOMEM */
     HOST("I/O error") "\0" /* FXD_E_IO */
@@ -63,7 +85,7 @@ static const char texts[] =
     "feature not supported\0" /* FXD_E_UNSUPPORTED */
     HOST("lens or view parameter out of range") "\0" /* FXD_E_MODEL */
     HOST("chroma siting differs from the map's") "\0" /* FXD_E_SITING */
-    "source window lacks rows the band reads\0" /* FXD_E_WINDOW */;
+    SLICE("source window lacks rows the band reads") "\0" /* FXD_E_WINDOW */;
 
 const char *fxd_status_str(int status)
 {

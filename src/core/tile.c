@@ -81,6 +81,7 @@ static inline int dense_block(const fxd_map_plane *mp, const uint8_t *e, uint32_
 static void row_footprint(const fxd_map_plane *mp, uint32_t y, uint32_t xa, uint32_t xb,
                           bbox *b)
 {
+#if !FXD_NO_MESH
     if (mp->type == FXD_SECT_MESH) {
         uint32_t qx[CHUNK], qy[CHUNK], s0, s1, i, n;
         const unsigned F = mp->frac_bits;
@@ -96,7 +97,10 @@ static void row_footprint(const fxd_map_plane *mp, uint32_t y, uint32_t xa, uint
                     bbox_add(b, qx[i] >> F, qy[i] >> F);
             }
         }
-    } else {
+        return;
+    }
+#endif
+    {
         const uint8_t *e = mp->entries + (size_t)y * mp->row_bytes + (size_t)xa * mp->entry_size;
         uint32_t x, bx, by;
         for (x = xa; x < xb; x++, e += mp->entry_size)
@@ -136,6 +140,30 @@ int fxd_map_plane_footprint(const fxd_map_plane *mp, const fxd_rect *out, fxd_re
 }
 
 /* ---- The plan -------------------------------------------------------------- */
+
+#if FXD_NO_TILES
+/* A build without tile plans (config.h) skips TILES sections. */
+int fxd_map_tile(const fxd_map *map, unsigned plane, uint32_t t, fxd_rect *out, fxd_rect *src)
+{
+    (void)map;
+    (void)plane;
+    (void)t;
+    (void)out;
+    (void)src;
+    return FXD_E_UNSUPPORTED;
+}
+
+int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
+                   const fxd_image *dst, const fxd_fill *fill)
+{
+    (void)map;
+    (void)t;
+    (void)src;
+    (void)dst;
+    (void)fill;
+    return FXD_E_UNSUPPORTED;
+}
+#else
 
 /* Tile t's output rectangle and stored source rectangle. */
 static void tile_rects(const fxd_map_plane *mp, uint32_t t, fxd_rect *out, fxd_rect *src)
@@ -243,7 +271,12 @@ int fxd_map_tile(const fxd_map *map, unsigned plane, uint32_t t, fxd_rect *out, 
     return FXD_OK;
 }
 
-/* ---- Remapping a tile ------------------------------------------------------ */
+#endif /* FXD_NO_TILES */
+
+/* ---- Remapping a tile ------------------------------------------------------
+ * The tile path, which slice mode's window path shares: in a build with
+ * either. */
+#if !FXD_NO_TILES || !FXD_NO_SLICE
 
 /* Little-endian coordinates of cb bytes (2 or 3). */
 static inline uint32_t ld_n(const uint8_t *p, unsigned cb)
@@ -359,6 +392,7 @@ static void move_dense(const fxd_map_plane *mp, const uint8_t *e, uint32_t n, ui
 #endif
 }
 
+#if !FXD_NO_MESH
 /* Mesh positions of pixels [x, x + n) of row y, moved by (rx, ry), as
  * COORD entries of format pd->entry_format, their rows added to rr. */
 static void move_mesh(const fxd_map_plane *mp, const fxd_map_plane *pd, uint32_t y, uint32_t x,
@@ -368,6 +402,7 @@ static void move_mesh(const fxd_map_plane *mp, const fxd_map_plane *pd, uint32_t
     fxdi_mesh_chunk(mp, y, x, n, out, pd->entry_format, rx << F, ry << F);
     move_loop(out, out, n, pd->entry_size, pd->entry_size / 2u, F, 0, 0, rr); /* their rows */
 }
+#endif
 
 /* ---- Ring buffers ---------------------------------------------------------
  * Slice mode's ring (plan.h): the rectangle's rows are held by a buffer of
@@ -492,9 +527,11 @@ static void tile_run(tile_ctx *c, uint32_t y, uint32_t a, uint32_t b, uint8_t *d
     for (; a < b; a += n, d += (size_t)n * c->px) {
         row_range rr = {UINT32_MAX, 0};
         n = min_u32(b - a, CHUNK);
+#if !FXD_NO_MESH
         if (mp->type == FXD_SECT_MESH)
             move_mesh(mp, pd, y, a, n, c->buf, c->r->x, c->r->y, &rr);
         else
+#endif
             move_dense(mp, mp->entries + (size_t)y * mp->row_bytes + (size_t)a * mp->entry_size,
                        n, c->buf, c->r->x, c->r->y, &rr);
         pd->width = n;
@@ -545,11 +582,14 @@ void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nc
     pd->frac_bits = mp->frac_bits;
     pd->weight_bits = mp->weight_bits;
     pd->entries = buf;
+#if !FXD_NO_MESH
     if (mp->type == FXD_SECT_MESH) {
         pd->entry_format = (uint8_t)fxdi_mesh_chunk_format(pd);
         pd->entry_size = pd->entry_format == FXD_EFMT_COORD_U16 ? 4u : 6u;
         pd->weight_bits = 0;
-    } else {
+    } else
+#endif
+    {
         pd->type = mp->type;
         pd->entry_format = mp->entry_format;
         pd->entry_size = mp->entry_size;
@@ -558,16 +598,19 @@ void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nc
     for (j = 0; j < o->h; j++) {
         const uint32_t y = o->y + j, xb = o->x + o->w;
         uint8_t *d = dst + (size_t)j * ds;
+#if !FXD_NO_MESH
         uint32_t s0, s1, end = o->x;
         fxdi_span_it it;
+#endif
         if (r->w == 0u) { /* no valid pixel in the tile */
             fxdi_fill_layout(d, o->w, nch, lane, fill);
             continue;
         }
-        if (mp->type != FXD_SECT_MESH) {
+        if (FXD_NO_MESH || mp->type != FXD_SECT_MESH) {
             tile_run(&c, y, o->x, xb, d);
             continue;
         }
+#if !FXD_NO_MESH
         fxdi_span_first(mp, y, &it);
         while (fxdi_span_get(&it, &s0, &s1)) {
             s0 = s0 > o->x ? s0 : o->x;
@@ -579,8 +622,12 @@ void fxdi_tile_plane(const fxdi_kernels *k, const fxd_map_plane *mp, unsigned nc
             end = s1;
         }
         fxdi_fill_layout(d + (size_t)(end - o->x) * px, xb - end, nch, lane, fill);
+#endif
     }
 }
+#endif /* !FXD_NO_TILES || !FXD_NO_SLICE */
+
+#if !FXD_NO_TILES
 
 int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
                    const fxd_image *dst, const fxd_fill *fill)
@@ -627,6 +674,8 @@ int fxd_remap_tile(const fxd_map *map, uint32_t t, const fxd_const_image *src,
     }
     return FXD_OK;
 }
+
+#endif /* !FXD_NO_TILES */
 
 /* ---- Image regions ------------------------------------------------------ */
 

@@ -8,7 +8,7 @@
 
 #include "fxdewarp/mapfile.h"
 
-/* Validate the TILES section `s` of plane `mp` (its map section, spans
+/* (Only in a build with tile plans, config.h FXD_NO_TILES.) Validate the TILES section `s` of plane `mp` (its map section, spans
  * included, already validated) and fill mp's tile fields: head, grid,
  * rectangles inside the source plane, and every tile's footprint inside
  * its rectangle. Returns FXD_OK or FXD_E_MAP_TILES_*. */

@@ -191,6 +191,13 @@ OPENCV_REF := $(BUILD)/tests/opencv_ref
 endif
 
 STATIC_LIB := $(BUILD)/lib/libfxdewarp.a
+# The dense-only core (config.h FXD_DENSE_ONLY), a second build of the
+# core's files with DENSE_CFLAGS, and its suite, which links it alone.
+DENSE_CFLAGS := -DFXD_DENSE_ONLY=1
+DENSE_DIR := $(BUILD)/dense
+DENSE_OBJ := $(CORE_SRC:%.c=$(DENSE_DIR)/%.o)
+DENSE_LIB := $(DENSE_DIR)/libfxdcore-dense.a
+DENSE_TEST := $(DENSE_DIR)/tests/test_dense
 SHARED_LIB := $(BUILD)/lib/libfxdewarp.so.$(VERSION)
 SONAME := libfxdewarp.so.$(SOMAJOR)
 PCFILE := $(BUILD)/fxdewarp.pc
@@ -204,6 +211,7 @@ LIBS := $(PNG_LIBS) -lm
 #   cc      compiler, its version and target, the C flags  -> every C object
 #   arch    the SIMD kernels' own flags                     -> remap_avx2.o
 #   cmocka  cmocka's flags                                  -> the suites
+#   dense   the dense-only core's knobs                      -> $(DENSE_DIR)
 #   link    LDFLAGS and the link flags                      -> every program and the shared library
 #   png     libpng found, its flags                         -> png.o, every link, fxdewarp.pc
 #   v4l2    libv4l2 found, its flags, plugin directory      -> the library's members, fxd-cam,
@@ -221,7 +229,8 @@ CFG_v4l2 := v4l2: V4L2=$(V4L2) | $(V4L2_CFLAGS) | $(V4L2_LIBS) | $(V4L2_PLUGIN_D
 CFG_opencv := opencv: OPENCV=$(OPENCV) | $(CXX) | $(OPENCV_CFLAGS) | $(OPENCV_LIBS)
 CFG_lenscv := lenscv: LENS_CV=$(LENS_CV) | $(HOST_CXX) | $(LENS_CV_CFLAGS) | $(LENS_CV_LIBS)
 CFG_install := install: PREFIX=$(PREFIX) VERSION=$(VERSION)
-CFG_PARTS := cc arch cmocka link png v4l2 opencv lenscv install
+CFG_dense := dense: $(DENSE_CFLAGS)
+CFG_PARTS := cc arch cmocka link png v4l2 opencv lenscv install dense
 STALE_png := $(BUILD)/fuzz-replay/fuzz_png $(BUILD)/fuzz-replay/fuzz_png.o $(BUILD)/fuzz-replay/fuzz_png-main.o
 STALE_v4l2 := $(BUILD)/src/io/v4l2.o $(BUILD)/bin/fxd-cam $(BUILD)/tools/fxd-cam.o \
               $(BUILD)/tests/test_cam $(BUILD)/tests/test_cam.o $(BUILD)/tests/v4l2fake/*.so
@@ -241,7 +250,7 @@ all: lib tools tests
 
 lib: $(STATIC_LIB) $(SHARED_LIB)
 tools: $(TOOLS)
-tests: $(TEST_BINS) $(V4L2_FAKE) $(OPENCV_REF)
+tests: $(TEST_BINS) $(DENSE_TEST) $(V4L2_FAKE) $(OPENCV_REF)
 
 # Prints the configuration this build was last planned with.
 config:
@@ -304,6 +313,24 @@ $(TEST_BINS): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_COMMON_OBJ) $(STATIC_L
 	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $(filter %.o,$^) $(STATIC_LIB) $(CMOCKA_LIBS) $(LIBS) -lpthread
 
 $(BUILD)/bin/fxd-map: $(MAP_OBJ)
+
+# The dense-only core and its suite (tests/dense/test_dense.c).
+$(DENSE_OBJ): $(DENSE_DIR)/%.o: %.c $(CFG)/cc.stamp $(CFG)/dense.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(CORE_WARN) $(DENSE_CFLAGS) $(FILE_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(DENSE_DIR)/src/core/remap_avx2.o: private FILE_CFLAGS = $(AVX2_CFLAGS)
+$(DENSE_DIR)/src/core/remap_avx2.o: $(CFG)/arch.stamp
+$(DENSE_LIB): $(DENSE_OBJ)
+	@$(call msg,AR,$@)
+	$(Q)rm -f $@.tmp && $(AR) rcs $@.tmp $(DENSE_OBJ) && mv -f $@.tmp $@
+$(DENSE_TEST).o: tests/dense/test_dense.c $(CFG)/cc.stamp $(CFG)/cmocka.stamp $(CFG)/dense.stamp
+	@mkdir -p $(dir $@)
+	@$(call msg,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(CMOCKA_CFLAGS) $(DENSE_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(DENSE_TEST): $(DENSE_TEST).o $(DENSE_LIB) $(LINK_STAMPS) $(CFG)/cmocka.stamp
+	@$(call msg,LD,$@)
+	$(Q)$(CC) $(ARCH_CFLAGS) $(SAN) $(LDFLAGS) -o $@ $< $(DENSE_LIB) $(CMOCKA_LIBS) -lpthread
 
 $(BUILD)/bin/fxd-cam: private EXTRA_LIBS = $(V4L2_LIBS)
 $(BUILD)/bin/fxd-cam: $(CFG)/v4l2.stamp
@@ -409,7 +436,7 @@ $(FUZZ_BINS): $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DIR)/libfxdfuzz.a $
 	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $(DEPFLAGS) $< $(FUZZ_DIR)/libfxdfuzz.a $(PNG_LIBS) -lm -o $@
 # The replay suites (host and cross builds, SANITIZE=1 too).
 FUZZ_REPLAY := $(FUZZ_HARNESS:tests/fuzz/%.c=$(BUILD)/fuzz-replay/%)
-TESTS := $(TEST_BINS) $(FUZZ_REPLAY)
+TESTS := $(TEST_BINS) $(DENSE_TEST) $(FUZZ_REPLAY)
 tests: $(FUZZ_REPLAY)
 $(FUZZ_REPLAY:%=%.o): $(BUILD)/fuzz-replay/%.o: tests/fuzz/%.c $(CFG)/cc.stamp
 	@mkdir -p $(dir $@)

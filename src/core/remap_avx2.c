@@ -696,8 +696,9 @@ FXDI_INLINE __m256i c34_half(const uint8_t *src, size_t ss, const win_lims *wl, 
     const __m256i rep = c34_rep(half), rep8 = _mm256_add_epi8(rep, _mm256_set1_epi8(8));
     const __m256i inv = _mm256_shuffle_epi8(inv16, rep);
     __m256i dx = _mm256_shuffle_epi8(dxy, rep), dy = _mm256_shuffle_epi8(dxy, rep8), tt, tb, r;
-    const size_t o0 = (uint32_t)_mm256_extract_epi32(o, half ? 2 : 0);
-    const size_t o1 = (uint32_t)_mm256_extract_epi32(o, half ? 6 : 4);
+    /* (the lane index of an extract must be a constant for clang) */
+    const size_t o0 = (uint32_t)(half ? _mm256_extract_epi32(o, 2) : _mm256_extract_epi32(o, 0));
+    const size_t o1 = (uint32_t)(half ? _mm256_extract_epi32(o, 6) : _mm256_extract_epi32(o, 4));
     if (!win_fetch(src, ss, wl, o0, o1, dx, dy, &tt, &tb, F, nch, !mesh, inv)) {
         /* gather_cn reads the pixels of dwords 0 1 | 4 5 */
         const __m256i og = gather_offsets(X, Y, inv32, ss, nch, F);
